@@ -1,0 +1,5 @@
+add_library(accelcal_core STATIC error.cpp calibration.cpp gravity.cpp)
+add_library(accelcal::core ALIAS accelcal_core)
+target_include_directories(accelcal_core PUBLIC ${PROJECT_SOURCE_DIR}/lib/include)
+target_link_libraries(accelcal_core PUBLIC Eigen3::Eigen PRIVATE accelcal_warnings)
+set_target_properties(accelcal_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,66 @@
+#include "accelcal/calibration.hpp"
+
+#include <array>
+#include <string_view>
+#include <utility>
+
+namespace accelcal {
+
+namespace {
+constexpr std::array<std::pair<Model, std::string_view>, 4> kModelNames{{
+    {Model::kPaper, "paper"},
+    {Model::kBiasScale, "bias-scale"},
+    {Model::kFull, "full"},
+    {Model::kAuto, "auto"},
+}};
+constexpr std::array<std::pair<InputUnits, std::string_view>, 4> kUnitNames{{
+    {InputUnits::kG, "g"},
+    {InputUnits::kMps2, "mps2"},
+    {InputUnits::kCounts, "counts"},
+    {InputUnits::kRaw, "raw"},
+}};
+
+template <typename E, std::size_t N>
+const char* name_of(const std::array<std::pair<E, std::string_view>, N>& table, E e) {
+  for (const auto& [value, name] : table) {
+    if (value == e)
+      return name.data();
+  }
+  return "?";
+}
+
+template <typename E, std::size_t N>
+std::optional<E> value_of(const std::array<std::pair<E, std::string_view>, N>& table,
+                          const std::string& s) {
+  for (const auto& [value, name] : table) {
+    if (name == s)
+      return value;
+  }
+  return std::nullopt;
+}
+}  // namespace
+
+const char* to_string(Model m) {
+  return name_of(kModelNames, m);
+}
+std::optional<Model> model_from_string(const std::string& s) {
+  return value_of(kModelNames, s);
+}
+const char* to_string(InputUnits u) {
+  return name_of(kUnitNames, u);
+}
+std::optional<InputUnits> input_units_from_string(const std::string& s) {
+  return value_of(kUnitNames, s);
+}
+
+Calibration Calibration::nominal(InputUnits units, double gravity_mps2) {
+  Calibration c;
+  c.input_units = units;
+  c.gravity_mps2 = gravity_mps2;
+  const double scale = units == InputUnits::kG ? gravity_mps2 : 1.0;
+  c.matrix = Eigen::Matrix3d::Identity() * scale;
+  c.sensor.kind = "nominal";
+  return c;
+}
+
+}  // namespace accelcal

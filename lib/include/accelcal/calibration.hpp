@@ -1,0 +1,99 @@
+// A calibration: the correction a = M (p - b) that turns a reading p (input units) into
+// acceleration in m/s^2, plus everything needed to trust it (uncertainty, quality, the poses it
+// came from, the sensor it belongs to). The file format is lib/io/calibration_file.hpp and
+// docs/calibration-format.md.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace accelcal {
+
+// Which parameters the solver estimates; see docs/architecture.md#models.
+enum class Model {
+  kPaper,      // M = g diag(k), b = 0: the seed paper's scale-only model (3 parameters)
+  kBiasScale,  // diagonal M and b (6): the classic six-position method
+  kFull,       // upper-triangular M and b (9), as IMU-TK
+  kAuto,       // kFull with datasheet-tolerance Gaussian priors (MAP): usable from 3 poses
+};
+
+const char* to_string(Model m);
+// Accepts "paper", "bias-scale", "full", "auto"; nullopt otherwise.
+std::optional<Model> model_from_string(const std::string& s);
+
+// The units of the readings the calibration applies to.
+enum class InputUnits {
+  kG,       // nominal g (driver output: counts / sensitivity)
+  kMps2,    // nominal m/s^2
+  kCounts,  // signed two's-complement counts (MPU6050 registers)
+  kRaw,     // any linear unit with an unknown offset (e.g. offset-binary counts)
+};
+
+const char* to_string(InputUnits u);
+// Accepts "g", "mps2", "counts", "raw"; nullopt otherwise.
+std::optional<InputUnits> input_units_from_string(const std::string& s);
+
+// One distinct orientation the calibration used: the sample-weighted mean of its segments.
+struct OrientationRecord {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();      // input units
+  Eigen::Vector3d variance = Eigen::Vector3d::Zero();  // per-sample noise variance, units^2
+  std::size_t samples = 0;
+  std::size_t segments = 0;
+  double temp_c = 0.0;       // NaN when not measured
+  double residual_mg = 0.0;  // |a| - g after correction, in mg (1 mg = g/1000 of local gravity)
+  bool rejected = false;
+  std::string reject_reason;  // empty unless rejected
+};
+
+struct CalibrationQuality {
+  bool converged = false;
+  int iterations = 0;
+  double residual_rms_mg = 0.0;  // over accepted orientations
+  double residual_max_mg = 0.0;
+  double predicted_rms_error_mg = 0.0;  // predicted RMS error of corrected acc over all directions
+  double condition_number = 0.0;        // of the (weighted) Jacobian / information matrix
+  std::size_t orientations = 0;         // distinct orientations accepted
+};
+
+// Where the calibration came from; every field optional except `kind`.
+struct SensorIdentity {
+  std::string kind;  // "mpu6050", "sim", "file"
+  std::string bus;   // "/dev/i2c-1"
+  int address = -1;  // 7-bit I2C address, -1 unknown
+  int who_am_i = -1;
+  int range_g = 0;     // full-scale range, 0 unknown
+  std::string source;  // e.g. input file name
+};
+
+struct Calibration {
+  static constexpr int kFormatVersion = 1;
+
+  Model model = Model::kAuto;
+  Eigen::Matrix3d matrix = Eigen::Matrix3d::Identity();  // M: input units -> m/s^2
+  Eigen::Vector3d bias = Eigen::Vector3d::Zero();        // b: input units
+  InputUnits input_units = InputUnits::kG;
+  double gravity_mps2 = 9.80665;
+
+  // Estimated parameters in solver order (e.g. "m00","m01",...,"b0"), their standard
+  // deviations and full covariance; `prior_dominated` lists those the data did not determine.
+  std::vector<std::string> parameter_names;
+  Eigen::VectorXd parameter_std;
+  Eigen::MatrixXd covariance;
+  std::vector<std::string> prior_dominated;
+
+  CalibrationQuality quality;
+  std::vector<OrientationRecord> orientations;
+  std::string created_utc;  // ISO 8601, e.g. 2026-12-12T09:30:00Z
+  SensorIdentity sensor;
+
+  // a [m/s^2] = M (p - b)
+  Eigen::Vector3d apply(const Eigen::Vector3d& p) const { return matrix * (p - bias); }
+
+  // The identity correction for readings in g or m/s^2 (an "uncalibrated" placeholder).
+  static Calibration nominal(InputUnits units, double gravity_mps2 = 9.80665);
+};
+
+}  // namespace accelcal
