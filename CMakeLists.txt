@@ -41,6 +41,13 @@ set(ACCELCAL_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
 add_subdirectory(lib)
 add_subdirectory(daemon)
 add_subdirectory(tools)
+# Units, sysusers/tmpfiles entries and packaging (engineer-owned files; optional until they land).
+if(EXISTS ${CMAKE_SOURCE_DIR}/systemd/CMakeLists.txt)
+  add_subdirectory(systemd)
+endif()
+if(EXISTS ${CMAKE_SOURCE_DIR}/config/CMakeLists.txt)
+  add_subdirectory(config)
+endif()
 
 if(ACCELCAL_BUILD_TESTS)
   enable_testing()
@@ -50,6 +57,10 @@ endif()
 if(ACCELCAL_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+
+if(EXISTS ${CMAKE_SOURCE_DIR}/cmake/packaging.cmake)
+  include(${CMAKE_SOURCE_DIR}/cmake/packaging.cmake)
 endif()
 
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR} FILES_MATCHING PATTERN "*.md")
