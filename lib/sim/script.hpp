@@ -1,0 +1,83 @@
+// What the simulated operator does: a list of poses, each a direction to hold for some time,
+// reached by a smooth turn. Builders for the common scripts (the six faces, random poses, the
+// caller's own directions). Pure data: the Operator (operator.hpp) turns it into motion.
+//
+// Direction convention used everywhere in lib/sim: `up_sensor` is the unit direction, in the
+// sensor frame, of the specific force the accelerometer measures at rest (i.e. "up"): a sensor
+// lying flat face-up has up_sensor = (0, 0, 1) and reads +1 g on z. This is the direction of a
+// Segment's mean after correction, and what the daemon's next-best guidance asks for.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+namespace accelcal::sim {
+
+struct Pose {
+  Eigen::Vector3d up_sensor = Eigen::Vector3d::UnitZ();  // normalised by the Operator
+  double hold_s = 3.0;                                   // time held still in this pose
+  double turn_s = 1.5;  // time of the turn INTO this pose (ignored for the first pose)
+};
+
+// How the hand moves. Defaults: a sensor turned by hand and then laid on a table (no tremor).
+struct MotionOptions {
+  // Hand tremor while holding: RMS linear acceleration per axis (g), 6-12 Hz physiological band.
+  double tremor_g = 0.0;
+  // Slow angular wander of a hand-held pose (peak degrees, ~0.2-0.6 Hz).
+  double wobble_deg = 0.0;
+  // Peak linear acceleration of the hand during a turn (g), zero at both ends of the turn.
+  double turn_peak_g = 0.15;
+  // Probability that a hold contains a jolt (a knock): a half-sine pulse of `jolt_peak_g`
+  // lasting `jolt_duration_s`, after which the pose is tilted by `jolt_tilt_deg` (the knock
+  // moved the sensor), so the two halves of the hold are different still intervals.
+  double jolt_probability = 0.0;
+  double jolt_peak_g = 0.5;
+  double jolt_duration_s = 0.06;
+  double jolt_tilt_deg = 2.0;
+  // Temperature: exponential warm-up from start to end with time constant tau.
+  double temp_start_c = 25.0;
+  double temp_end_c = 32.0;
+  double temp_tau_s = 300.0;
+
+  static MotionOptions table() { return {}; }
+  static MotionOptions hand_held() {
+    MotionOptions m;
+    m.tremor_g = 0.002;
+    m.wobble_deg = 0.05;
+    return m;
+  }
+};
+
+struct OperatorScript {
+  std::vector<Pose> poses;
+  MotionOptions motion;
+  std::uint64_t seed = 1;  // tremor phases, turn accelerations, jolts
+
+  // Closed loop: after the scripted poses the operator keeps holding the last one until the
+  // caller asks for a direction (Operator::request_pose), then turns to it and holds it, and so
+  // on, until `max_duration_s`. Open loop (default): the session ends after the last hold.
+  bool closed_loop = false;
+  double max_duration_s = std::numeric_limits<double>::infinity();
+  double request_hold_s = 3.0;  // hold time of a requested pose (minimum; it waits for the next)
+  double request_turn_s = 1.5;
+  double reaction_s = 0.5;  // delay between a request and the start of the turn
+};
+
+// The six faces (+x, -x, +y, -y, +z, -z), each held `hold_s`. Note: alone they leave the
+// cross-axis terms unobservable; add tilted poses for a full calibration.
+std::vector<Pose> six_face_poses(double hold_s = 3.0, double turn_s = 1.5);
+
+// `n` directions uniform on the sphere, consecutive ones at least `min_separation_deg` apart (so
+// a turn is a real turn), hold times uniform in [hold_s - hold_jitter_s, hold_s + hold_jitter_s].
+std::vector<Pose> random_poses(std::size_t n, std::uint64_t seed, double hold_s = 3.0,
+                               double turn_s = 1.5, double min_separation_deg = 30.0,
+                               double hold_jitter_s = 0.0);
+
+// The caller's directions (need not be normalised; zero vectors are rejected with
+// accelcal::Error naming the index).
+std::vector<Pose> poses_from_directions(const std::vector<Eigen::Vector3d>& up_sensor,
+                                        double hold_s = 3.0, double turn_s = 1.5);
+
+}  // namespace accelcal::sim
