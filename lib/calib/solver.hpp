@@ -1,0 +1,31 @@
+// The calibration solver: distinct orientations in, a Calibration out (a = M (p - b), M upper
+// triangular), with its uncertainty, quality, gate verdict and the next pose to hold.
+// The math is in docs/solver.md.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "accelcal/calibration.hpp"
+#include "accelcal/orientation.hpp"
+#include "calib/solver_options.hpp"
+
+namespace accelcal::calib {
+
+struct SolveResult {
+  Calibration calibration;  // filled even when not accepted (for reports)
+  bool accepted = false;    // passed the quality gate
+  std::string reason;       // why not accepted; empty when accepted
+  // Where to hold the sensor next: the unit vector (sensor frame) that should point up, i.e.
+  // the direction of the corrected reading, and the predicted RMS error (mg, over all
+  // directions) once a hold there is added. Zero vector if it could not be computed.
+  Eigen::Vector3d next_best_direction = Eigen::Vector3d::Zero();
+  double next_best_predicted_mg = 0.0;
+};
+
+// Solves for the calibration. Throws accelcal::Error only for invalid options (e.g.
+// sigma_per_tolerance < 1, gravity <= 0); bad data gives accepted = false with a reason.
+SolveResult solve(const std::vector<Orientation>& orientations, const SolverOptions& options = {});
+
+}  // namespace accelcal::calib

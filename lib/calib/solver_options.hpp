@@ -1,0 +1,55 @@
+// What the solver is asked to do: which model, which units, which priors, which gate.
+// Defaults suit an MPU6050 read in g (the driver's output).
+#pragma once
+
+#include <Eigen/Core>
+
+#include "accelcal/calibration.hpp"
+#include "accelcal/gravity.hpp"
+
+namespace accelcal::calib {
+
+// Datasheet tolerances of the MPU6050 (product specification rev 3.4, accelerometer table),
+// used as Gaussian priors by Model::kAuto. Each tolerance is at least one standard deviation:
+// std = tolerance * sigma_per_tolerance with sigma_per_tolerance >= 1 (real chips exceed the
+// typical figures, so the prior must stay wide).
+struct Priors {
+  double sensitivity_tolerance = 0.03;  // relative, per axis (diagonal of M / nominal)
+  double cross_axis_tolerance = 0.02;   // relative, off-diagonal terms of M / nominal
+  Eigen::Vector3d offset_tolerance_mg{50.0, 50.0, 80.0};  // zero-g offset, x y z
+  double sigma_per_tolerance = 1.0;  // >= 1: one tolerance is this many standard deviations
+
+  double sensitivity_std() const { return sensitivity_tolerance * sigma_per_tolerance; }
+  double cross_axis_std() const { return cross_axis_tolerance * sigma_per_tolerance; }
+  Eigen::Vector3d offset_std_mg() const { return offset_tolerance_mg * sigma_per_tolerance; }
+};
+
+struct SolverOptions {
+  Model model = Model::kAuto;
+  double gravity_mps2 = kStandardGravity;  // or accelcal::wgs84_gravity(lat, height)
+  InputUnits units = InputUnits::kG;
+  // Nominal sensitivity for InputUnits::kCounts and kRaw (counts per g). 0 = infer it from the
+  // data (sphere/ellipsoid fit); for kCounts 0 means the MPU6050's +-2 g figure, 16384.
+  double counts_per_g = 0.0;
+  Priors priors;
+
+  // Robust loss (Huber) threshold and rejection limit, in standard deviations of a residual.
+  double huber_sigmas = 3.0;
+  double reject_sigmas = 6.0;
+  // Residuals below this are never rejected, whatever their sigma (guards against a noise
+  // estimate that is far too small, e.g. a quantised, perfectly still sensor).
+  double reject_floor_mg = 2.0;
+
+  // Quality gate.
+  double max_residual_rms_mg = 20.0;
+  double min_scale = 0.8;  // each diagonal of M relative to the nominal sensitivity
+  double max_scale = 1.2;
+
+  int max_iterations = 100;
+  // Next-best orientation: candidate directions evaluated (a Fibonacci grid on the sphere).
+  int next_best_candidates = 400;
+  // Samples assumed for the next hold; 0 = the median of the orientations given.
+  double next_best_samples = 0.0;
+};
+
+}  // namespace accelcal::calib
