@@ -1,0 +1,32 @@
+// The SimChip's physics from lib/sim: the simulated operator's specific force and temperature
+// at each sample time, through the sensor model (true calibration error, noise, temperature
+// effects). The only place the sensor room depends on lib/sim.
+//
+//   auto op = std::make_shared<sim::Operator>(script);
+//   sim::SensorModel model(sim::random_mpu6050_error(seed), {.quantize = false,
+//                                                           .saturate = false});
+//   SimChip chip(clock.source(), sim_physics(op, model, {.t0_ns = clock.now_ns()}));
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include "sensor/sim_chip.hpp"
+#include "sim/operator.hpp"
+#include "sim/sensor_model.hpp"
+
+namespace accelcal::sensor {
+
+struct SimPhysicsOptions {
+  std::int64_t t0_ns = 0;        // chip time at which the operator's script starts (t = 0 s)
+  std::uint64_t noise_seed = 1;  // the model's noise stream
+};
+
+// `model` must work in g with quantisation and saturation off (the chip does both for its
+// range); throws accelcal::Error otherwise. The operator is shared so the caller can steer a
+// closed-loop script (Operator::request_pose) while the chip samples it. Gyro output is the
+// rotation of the operator's nominal pose (finite difference), in deg/s.
+PhysicsSource sim_physics(std::shared_ptr<sim::Operator> op, sim::SensorModel model,
+                          SimPhysicsOptions options = {});
+
+}  // namespace accelcal::sensor
