@@ -30,8 +30,8 @@ struct Mpu6050Config {
   int rate_hz = 100;         // 4..1000; realised as 1 kHz / (1 + SMPLRT_DIV), see sample_rate_hz()
   int accel_range_g = 2;     // 2, 4, 8, 16
   int gyro_range_dps = 250;  // 250, 500, 1000, 2000
-  std::optional<int> dlpf_cfg;  // CONFIG.DLPF_CFG 1..6; default: the widest band below rate/2
-  bool use_fifo = true;         // false: register mode, one 15-byte read from INT_STATUS per sample
+  std::optional<int> dlpf_cfg{};  // CONFIG.DLPF_CFG 1..6; default: the widest band below rate/2
+  bool use_fifo = true;    // false: register mode, one 15-byte read from INT_STATUS per sample
   bool fifo_gyro = false;  // FIFO frames with gyro (14 bytes) instead of accel + temp (8 bytes)
   // Register mode: take a sample only when INT_STATUS.DATA_RDY_INT is set. false reads the data
   // registers every poll (for a register file that has no data-ready logic, e.g. i2c-stub).

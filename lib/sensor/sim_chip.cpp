@@ -269,6 +269,8 @@ int SimChip::write_byte(std::uint8_t address, std::uint8_t reg, std::uint8_t val
   if (int err = begin_transfer(address))
     return err;
   write_register(reg, value, now);
+  if (running(now) && !next_sample_ns_)
+    restart_sampling(now);  // just woken: the first sample is one period away
   return 0;
 }
 
