@@ -1,0 +1,423 @@
+#include "io/calibration_json.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+
+#include "accelcal/error.hpp"
+#include "io/format_error.hpp"
+#include "io/json_fields.hpp"
+
+namespace accelcal::io {
+
+namespace {
+
+using json_fields::Place;
+using nlohmann::json;
+using nlohmann::ordered_json;
+
+constexpr double kMinGravity = 9.0;  // m/s^2: anywhere a person can stand, with margin
+constexpr double kMaxGravity = 10.5;
+
+// ---------------------------------------------------------------------------------------------
+// Writing
+
+void require_finite(double v, const char* field) {
+  if (!std::isfinite(v))
+    throw Error(std::string("calibration field '") + field + "'", "not finite, cannot be saved");
+}
+
+ordered_json vector_json(const Eigen::VectorXd& v, const char* field) {
+  ordered_json a = ordered_json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    require_finite(v[i], field);
+    a.push_back(v[i]);
+  }
+  return a;
+}
+
+ordered_json matrix_json(const Eigen::MatrixXd& m, const char* field) {
+  ordered_json a = ordered_json::array();
+  for (Eigen::Index r = 0; r < m.rows(); ++r)
+    a.push_back(vector_json(m.row(r).transpose(), field));
+  return a;
+}
+
+// Optional numbers are written only when finite (a field without a value is left out).
+void put_if_finite(ordered_json& j, const char* key, double v) {
+  if (std::isfinite(v))
+    j[key] = v;
+}
+
+ordered_json parameters_json(const Calibration& cal) {
+  ordered_json p;
+  p["names"] = cal.parameter_names;
+  const auto n = static_cast<Eigen::Index>(cal.parameter_names.size());
+  // std and covariance only when they describe every parameter and are finite throughout.
+  if (cal.parameter_std.size() == n && cal.parameter_std.allFinite())
+    p["std"] = vector_json(cal.parameter_std, "parameters.std");
+  if (cal.covariance.rows() == n && cal.covariance.cols() == n && cal.covariance.allFinite())
+    p["covariance"] = matrix_json(cal.covariance, "parameters.covariance");
+  p["prior_dominated"] = cal.prior_dominated;
+  return p;
+}
+
+ordered_json quality_json(const CalibrationQuality& q) {
+  ordered_json j;
+  j["converged"] = q.converged;
+  j["iterations"] = q.iterations;
+  put_if_finite(j, "residual_rms_mg", q.residual_rms_mg);
+  put_if_finite(j, "residual_max_mg", q.residual_max_mg);
+  put_if_finite(j, "predicted_rms_error_mg", q.predicted_rms_error_mg);
+  put_if_finite(j, "condition_number", q.condition_number);
+  j["orientations"] = q.orientations;
+  return j;
+}
+
+ordered_json orientation_json(const OrientationRecord& o) {
+  ordered_json j;
+  j["mean"] = vector_json(o.mean, "orientations.mean");
+  j["variance"] = vector_json(o.variance, "orientations.variance");
+  j["samples"] = o.samples;
+  j["segments"] = o.segments;
+  put_if_finite(j, "temp_c", o.temp_c);
+  put_if_finite(j, "residual_mg", o.residual_mg);
+  j["rejected"] = o.rejected;
+  if (o.rejected || !o.reject_reason.empty())
+    j["reject_reason"] = o.reject_reason;
+  return j;
+}
+
+ordered_json sensor_json(const SensorIdentity& s) {
+  ordered_json j;
+  j["kind"] = s.kind;
+  if (!s.bus.empty())
+    j["bus"] = s.bus;
+  if (s.address >= 0)
+    j["address"] = s.address;
+  if (s.who_am_i >= 0)
+    j["who_am_i"] = s.who_am_i;
+  if (s.range_g > 0)
+    j["range_g"] = s.range_g;
+  if (!s.source.empty())
+    j["source"] = s.source;
+  return j;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading
+
+double optional_number(const json& obj, const char* key, const Place& place, double absent) {
+  const json* v = json_fields::optional(obj, key);
+  return v != nullptr ? json_fields::finite_number(*v, place.key(key)) : absent;
+}
+
+bool is_utc_timestamp(const std::string& s) {
+  // YYYY-MM-DDTHH:MM:SS[.fff]Z
+  constexpr std::string_view kPattern = "dddd-dd-ddTdd:dd:dd";
+  if (s.size() < kPattern.size() + 1 || s.back() != 'Z')
+    return false;
+  for (std::size_t i = 0; i < kPattern.size(); ++i) {
+    const bool ok = kPattern[i] == 'd' ? std::isdigit(static_cast<unsigned char>(s[i])) != 0
+                                       : s[i] == kPattern[i];
+    if (!ok)
+      return false;
+  }
+  const std::string rest = s.substr(kPattern.size(), s.size() - kPattern.size() - 1);
+  if (rest.empty())
+    return true;
+  return rest.size() >= 2 && rest[0] == '.' &&
+         std::all_of(rest.begin() + 1, rest.end(),
+                     [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; });
+}
+
+void read_parameters(const json& j, const Place& place, Calibration& cal) {
+  json_fields::expect_object(j, place);
+  const Place names_place = place.key("names");
+  const json& names = json_fields::require(j, "names", place);
+  const std::size_t n = json_fields::array(names, names_place);
+  std::set<std::string> seen;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::string name = json_fields::string(names[i], names_place.index(i));
+    if (name.empty() || !seen.insert(name).second)
+      names_place.index(i).fail("parameter names must be unique and non-empty");
+    cal.parameter_names.push_back(std::move(name));
+  }
+  if (const json* s = json_fields::optional(j, "std")) {
+    cal.parameter_std = json_fields::vector(*s, place.key("std"), n);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (cal.parameter_std[static_cast<Eigen::Index>(i)] < 0.0)
+        place.key("std").index(i).fail("a standard deviation cannot be negative");
+    }
+  }
+  if (const json* c = json_fields::optional(j, "covariance"))
+    cal.covariance = json_fields::square_matrix(*c, place.key("covariance"), n);
+  if (const json* pd = json_fields::optional(j, "prior_dominated")) {
+    const Place pd_place = place.key("prior_dominated");
+    const std::size_t m = json_fields::array(*pd, pd_place);
+    for (std::size_t i = 0; i < m; ++i) {
+      std::string name = json_fields::string((*pd)[i], pd_place.index(i));
+      if (seen.count(name) == 0)
+        pd_place.index(i).fail("\"" + name + "\" is not one of 'parameters'.'names'");
+      cal.prior_dominated.push_back(std::move(name));
+    }
+  }
+}
+
+void read_quality(const json& j, const Place& place, CalibrationQuality& q) {
+  json_fields::expect_object(j, place);
+  constexpr double kUnbounded = std::numeric_limits<double>::infinity();
+  q.converged =
+      json_fields::boolean(json_fields::require(j, "converged", place), place.key("converged"));
+  if (const json* it = json_fields::optional(j, "iterations"))
+    q.iterations = static_cast<int>(json_fields::integer(*it, place.key("iterations"), 0, 1 << 30));
+  q.residual_rms_mg = optional_number(j, "residual_rms_mg", place, kUnbounded);
+  q.residual_max_mg = optional_number(j, "residual_max_mg", place, kUnbounded);
+  q.predicted_rms_error_mg = optional_number(j, "predicted_rms_error_mg", place, kUnbounded);
+  q.condition_number = optional_number(j, "condition_number", place, kUnbounded);
+  if (const json* n = json_fields::optional(j, "orientations")) {
+    q.orientations =
+        static_cast<std::size_t>(json_fields::integer(*n, place.key("orientations"), 0, 1 << 30));
+  }
+  for (const char* key : {"residual_rms_mg", "residual_max_mg", "predicted_rms_error_mg"}) {
+    const json* v = json_fields::optional(j, key);
+    if (v != nullptr && v->get<double>() < 0.0)
+      place.key(key).fail("cannot be negative, got " + v->dump());
+  }
+}
+
+OrientationRecord read_orientation(const json& j, const Place& place) {
+  json_fields::expect_object(j, place);
+  OrientationRecord o;
+  o.mean = json_fields::vector3(json_fields::require(j, "mean", place), place.key("mean"));
+  if (const json* v = json_fields::optional(j, "variance")) {
+    o.variance = json_fields::vector3(*v, place.key("variance"));
+    for (int axis = 0; axis < 3; ++axis) {
+      if (o.variance[axis] < 0.0)
+        place.key("variance").index(static_cast<std::size_t>(axis)).fail("cannot be negative");
+    }
+  }
+  constexpr long long kMaxCount = 1LL << 40;
+  o.samples = static_cast<std::size_t>(json_fields::integer(
+      json_fields::require(j, "samples", place), place.key("samples"), 1, kMaxCount));
+  if (const json* s = json_fields::optional(j, "segments"))
+    o.segments =
+        static_cast<std::size_t>(json_fields::integer(*s, place.key("segments"), 0, kMaxCount));
+  o.temp_c = optional_number(j, "temp_c", place, std::numeric_limits<double>::quiet_NaN());
+  o.residual_mg =
+      optional_number(j, "residual_mg", place, std::numeric_limits<double>::quiet_NaN());
+  if (const json* r = json_fields::optional(j, "rejected"))
+    o.rejected = json_fields::boolean(*r, place.key("rejected"));
+  if (const json* r = json_fields::optional(j, "reject_reason"))
+    o.reject_reason = json_fields::string(*r, place.key("reject_reason"));
+  if (o.rejected && o.reject_reason.empty())
+    place.key("reject_reason").fail("a rejected orientation must say why");
+  return o;
+}
+
+SensorIdentity read_sensor(const json& j, const Place& place) {
+  json_fields::expect_object(j, place);
+  SensorIdentity s;
+  s.kind = json_fields::string(json_fields::require(j, "kind", place), place.key("kind"));
+  if (s.kind.empty())
+    place.key("kind").fail("cannot be empty");
+  if (const json* v = json_fields::optional(j, "bus"))
+    s.bus = json_fields::string(*v, place.key("bus"));
+  if (const json* v = json_fields::optional(j, "address"))
+    s.address = static_cast<int>(json_fields::integer(*v, place.key("address"), 0, 0x7f));
+  if (const json* v = json_fields::optional(j, "who_am_i"))
+    s.who_am_i = static_cast<int>(json_fields::integer(*v, place.key("who_am_i"), 0, 0xff));
+  if (const json* v = json_fields::optional(j, "range_g"))
+    s.range_g = static_cast<int>(json_fields::integer(*v, place.key("range_g"), 1, 1024));
+  if (const json* v = json_fields::optional(j, "source"))
+    s.source = json_fields::string(*v, place.key("source"));
+  return s;
+}
+
+// "[json.exception.parse_error.101] parse error at line 2, column 5: syntax error ..." -> the
+// part after the position, since we print the position ourselves.
+std::string parse_reason(const std::string& what) {
+  const auto at = what.find("column ");
+  if (at != std::string::npos) {
+    const auto colon = what.find(": ", at);
+    if (colon != std::string::npos)
+      return what.substr(colon + 2);
+  }
+  const auto bracket = what.find("] ");
+  return bracket != std::string::npos ? what.substr(bracket + 2) : what;
+}
+
+// Pretty-printing with numeric arrays kept on one line ("[1.0, 0.0, 0.0]"), so a matrix reads
+// as rows and a 9x9 covariance stays nine lines.
+bool is_flat(const ordered_json& v) {
+  return std::none_of(v.begin(), v.end(),
+                      [](const ordered_json& e) { return e.is_array() || e.is_object(); });
+}
+
+void pretty(const ordered_json& v, int indent, std::string& out) {
+  const std::string pad(static_cast<std::size_t>(indent + 2), ' ');
+  if (v.is_object() && !v.empty()) {
+    out += "{\n";
+    bool first = true;
+    for (const auto& [key, child] : v.items()) {
+      if (!first)
+        out += ",\n";
+      first = false;
+      out += pad + ordered_json(key).dump() + ": ";
+      pretty(child, indent + 2, out);
+    }
+    out += "\n" + std::string(static_cast<std::size_t>(indent), ' ') + "}";
+  } else if (v.is_array() && !v.empty() && !is_flat(v)) {
+    out += "[\n";
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      out += pad;
+      pretty(v[i], indent + 2, out);
+      out += i + 1 < v.size() ? ",\n" : "\n";
+    }
+    out += std::string(static_cast<std::size_t>(indent), ' ') + "]";
+  } else if (v.is_array()) {
+    out += "[";
+    for (std::size_t i = 0; i < v.size(); ++i)
+      out += (i > 0 ? ", " : "") + v[i].dump();
+    out += "]";
+  } else {
+    out += v.dump();
+  }
+}
+
+}  // namespace
+
+ordered_json calibration_to_json(const Calibration& cal) {
+  ordered_json j;
+  j["format"] = kCalibrationFormatName;
+  j["version"] = Calibration::kFormatVersion;
+  j["model"] = to_string(cal.model);
+  j["input_units"] = to_string(cal.input_units);
+  require_finite(cal.gravity_mps2, "gravity_mps2");
+  j["gravity_mps2"] = cal.gravity_mps2;
+  j["matrix"] = matrix_json(cal.matrix, "matrix");
+  j["bias"] = vector_json(cal.bias, "bias");
+  j["parameters"] = parameters_json(cal);
+  j["quality"] = quality_json(cal.quality);
+  ordered_json orientations = ordered_json::array();
+  for (const auto& o : cal.orientations)
+    orientations.push_back(orientation_json(o));
+  j["orientations"] = std::move(orientations);
+  if (!cal.created_utc.empty())
+    j["created_utc"] = cal.created_utc;
+  j["sensor"] = sensor_json(cal.sensor);
+  return j;
+}
+
+Calibration calibration_from_json(const json& j, const std::string& source) {
+  const Place doc{&source, ""};
+  if (!j.is_object())
+    throw FormatError(source, "", "expected a JSON object, got " + json_fields::describe(j));
+  const std::string format =
+      json_fields::string(json_fields::require(j, "format", doc), doc.key("format"));
+  if (format != kCalibrationFormatName) {
+    doc.key("format").fail("expected \"" + std::string(kCalibrationFormatName) + "\", got \"" +
+                           format + "\" (not an accelcal calibration file)");
+  }
+  const long long version =
+      json_fields::integer(json_fields::require(j, "version", doc), doc.key("version"), 0, 1 << 30);
+  if (version != Calibration::kFormatVersion) {
+    doc.key("version").fail("unsupported version " + std::to_string(version) +
+                            " (this accelcal reads version " +
+                            std::to_string(Calibration::kFormatVersion) + ")");
+  }
+  Calibration cal;
+  const std::string model =
+      json_fields::string(json_fields::require(j, "model", doc), doc.key("model"));
+  const auto m = model_from_string(model);
+  if (!m)
+    doc.key("model").fail("unknown model \"" + model +
+                          "\" (expected paper, bias-scale, full or auto)");
+  cal.model = *m;
+  const std::string units =
+      json_fields::string(json_fields::require(j, "input_units", doc), doc.key("input_units"));
+  const auto u = input_units_from_string(units);
+  if (!u)
+    doc.key("input_units")
+        .fail("unknown units \"" + units + "\" (expected g, mps2, counts or raw)");
+  cal.input_units = *u;
+  cal.gravity_mps2 = json_fields::finite_number(json_fields::require(j, "gravity_mps2", doc),
+                                                doc.key("gravity_mps2"));
+  if (cal.gravity_mps2 < kMinGravity || cal.gravity_mps2 > kMaxGravity) {
+    doc.key("gravity_mps2")
+        .fail("expected local gravity in m/s^2 (9.0 to 10.5), got " + j["gravity_mps2"].dump());
+  }
+  cal.matrix = json_fields::matrix3(json_fields::require(j, "matrix", doc), doc.key("matrix"));
+  // A singular M maps some readings to nothing: not a correction anyone can use.
+  const double scale = cal.matrix.cwiseAbs().maxCoeff();
+  if (scale == 0.0 || std::abs(cal.matrix.determinant()) <= 1e-12 * scale * scale * scale)
+    doc.key("matrix").fail("the matrix is singular");
+  cal.bias = json_fields::vector3(json_fields::require(j, "bias", doc), doc.key("bias"));
+
+  if (const json* p = json_fields::optional(j, "parameters"))
+    read_parameters(*p, doc.key("parameters"), cal);
+  if (const json* q = json_fields::optional(j, "quality"))
+    read_quality(*q, doc.key("quality"), cal.quality);
+  if (const json* os = json_fields::optional(j, "orientations")) {
+    const Place place = doc.key("orientations");
+    const std::size_t n = json_fields::array(*os, place);
+    for (std::size_t i = 0; i < n; ++i)
+      cal.orientations.push_back(read_orientation((*os)[i], place.index(i)));
+  }
+  if (const json* t = json_fields::optional(j, "created_utc")) {
+    cal.created_utc = json_fields::string(*t, doc.key("created_utc"));
+    if (!is_utc_timestamp(cal.created_utc))
+      doc.key("created_utc")
+          .fail("expected a UTC time like 2026-12-12T09:30:00Z, got \"" + cal.created_utc + "\"");
+  }
+  if (const json* s = json_fields::optional(j, "sensor"))
+    cal.sensor = read_sensor(*s, doc.key("sensor"));
+  return cal;
+}
+
+std::string calibration_to_text(const Calibration& cal) {
+  std::string out;
+  pretty(calibration_to_json(cal), 0, out);
+  return out + "\n";
+}
+
+Calibration parse_calibration(std::string_view text, const std::string& source) {
+  if (text.find_first_not_of(" \t\r\n") == std::string_view::npos)
+    throw FormatError(source, "", "empty file (expected a calibration JSON object)");
+  json j;
+  try {
+    j = json::parse(text.begin(), text.end());
+  } catch (const json::parse_error& e) {
+    // e.byte is the 1-based offset of the last character read: turn it into line:column.
+    const std::size_t offset = std::min<std::size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
+    std::size_t line = 1;
+    std::size_t line_start = 0;
+    for (std::size_t i = 0; i < offset; ++i) {
+      if (text[i] == '\n') {
+        ++line;
+        line_start = i + 1;
+      }
+    }
+    throw FormatError(source, line, offset - line_start + 1,
+                      "invalid JSON: " + parse_reason(e.what()));
+  }
+  return calibration_from_json(j, source);
+}
+
+}  // namespace accelcal::io
+
+namespace accelcal {
+
+void to_json(nlohmann::ordered_json& j, const Calibration& cal) {
+  j = io::calibration_to_json(cal);
+}
+void to_json(nlohmann::json& j, const Calibration& cal) {
+  j = nlohmann::json::parse(io::calibration_to_json(cal).dump());
+}
+void from_json(const nlohmann::json& j, Calibration& cal) {
+  cal = io::calibration_from_json(j, "calibration");
+}
+
+}  // namespace accelcal

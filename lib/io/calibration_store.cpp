@@ -1,0 +1,178 @@
+#include "io/calibration_store.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <limits>
+#include <system_error>
+
+#include "accelcal/error.hpp"
+#include "io/atomic_file.hpp"
+#include "io/calibration_file.hpp"
+#include "io/calibration_json.hpp"
+#include "io/format_error.hpp"
+#include "io/utc_time.hpp"
+#include "io/whole_file.hpp"
+
+namespace accelcal::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::string_view kHistoryPrefix = "calibration-";
+constexpr std::string_view kHistorySuffix = ".json";
+
+// The sequence number in "calibration-000012.json", or nullopt for any other name.
+std::optional<unsigned long> history_sequence(const fs::path& p) {
+  const std::string name = p.filename().string();
+  if (name.size() <= kHistoryPrefix.size() + kHistorySuffix.size() ||
+      name.compare(0, kHistoryPrefix.size(), kHistoryPrefix) != 0 ||
+      name.compare(name.size() - kHistorySuffix.size(), kHistorySuffix.size(), kHistorySuffix) !=
+          0) {
+    return std::nullopt;
+  }
+  const char* first = name.data() + kHistoryPrefix.size();
+  const char* last = name.data() + name.size() - kHistorySuffix.size();
+  unsigned long seq = 0;
+  const auto [ptr, ec] = std::from_chars(first, last, seq);
+  if (ec != std::errc() || ptr != last)
+    return std::nullopt;
+  return seq;
+}
+
+std::string history_name(unsigned long seq) {
+  std::string digits = std::to_string(seq);
+  if (digits.size() < 6)
+    digits.insert(0, 6 - digits.size(), '0');
+  return std::string(kHistoryPrefix) + digits + std::string(kHistorySuffix);
+}
+
+void make_directory(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec)
+    throw SystemError(dir.string(), "cannot create the state directory", ec.value());
+}
+
+}  // namespace
+
+CalibrationStore::CalibrationStore(fs::path directory, std::size_t keep_previous)
+    : directory_(std::move(directory)), keep_previous_(keep_previous) {
+  make_directory(directory_);
+  make_directory(history_dir());
+}
+
+StoreLoadResult CalibrationStore::load() {
+  StoreLoadResult result;
+  const fs::path current = current_path();
+  std::error_code ec;
+  if (!fs::exists(current, ec))
+    return result;
+  try {
+    result.calibration = load_calibration(current);
+    return result;
+  } catch (const FormatError& e) {
+    // Keep the bad file for a post-mortem, out of the way of the next load.
+    fs::path aside = current;
+    aside += ".bad-" + utc_compact_timestamp();
+    for (int n = 1; fs::exists(aside, ec); ++n) {
+      aside = current;
+      aside += ".bad-" + utc_compact_timestamp() + "-" + std::to_string(n);
+    }
+    if (::rename(current.c_str(), aside.c_str()) != 0)
+      throw SystemError(current.string(), "cannot move the corrupt calibration aside", errno);
+    sync_directory(directory_);
+    result.error =
+        std::string(e.what()) + " (moved aside to " + aside.string() + "; running uncalibrated)";
+    result.moved_aside_to = aside;
+    return result;
+  }
+}
+
+void CalibrationStore::replace(const Calibration& cal, QualityGate gate) {
+  if (gate != QualityGate::kPassed) {
+    throw Error(current_path().string(),
+                "refusing to store a calibration that did not pass the quality gate");
+  }
+  const std::string text = calibration_to_text(cal);  // may throw before anything changes
+  const fs::path current = current_path();
+  std::error_code ec;
+  if (fs::exists(current, ec)) {
+    // The old file joins the history by a hard link: no copy, and the rename below then only
+    // swaps which inode calibration.json names.
+    const auto files = history_files();
+    const unsigned long next = files.empty() ? 1 : *history_sequence(files.front()) + 1;
+    const fs::path entry = history_dir() / history_name(next);
+    if (::link(current.c_str(), entry.c_str()) != 0) {
+      // Filesystems without hard links: copy instead (still atomic per file).
+      write_file_atomically(entry, read_whole_file(current.string()));
+    }
+    sync_directory(history_dir());
+  }
+  write_file_atomically(current, text);
+  prune_history();
+}
+
+std::vector<fs::path> CalibrationStore::history_files() const {
+  std::vector<std::pair<unsigned long, fs::path>> found;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(history_dir(), ec)) {
+    if (auto seq = history_sequence(entry.path()))
+      found.emplace_back(*seq, entry.path());
+  }
+  if (ec)
+    throw SystemError(history_dir().string(), "cannot list the history", ec.value());
+  std::sort(found.begin(), found.end(),
+            [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<fs::path> paths;
+  for (auto& [seq, path] : found)
+    paths.push_back(std::move(path));
+  return paths;
+}
+
+void CalibrationStore::prune_history() const {
+  const auto files = history_files();
+  for (std::size_t i = keep_previous_; i < files.size(); ++i) {
+    std::error_code ec;
+    fs::remove(files[i], ec);
+    if (ec)
+      throw SystemError(files[i].string(), "cannot remove an old history entry", ec.value());
+  }
+}
+
+std::vector<HistoryEntry> CalibrationStore::history() const {
+  std::vector<HistoryEntry> entries;
+  std::size_t number = 0;
+  for (const auto& path : history_files()) {
+    HistoryEntry e;
+    e.number = ++number;
+    e.path = path;
+    e.predicted_rms_error_mg = std::numeric_limits<double>::infinity();
+    try {
+      const Calibration cal = load_calibration(path);
+      e.created_utc = cal.created_utc;
+      e.predicted_rms_error_mg = cal.quality.predicted_rms_error_mg;
+    } catch (const Error& err) {
+      e.error = err.what();
+    }
+    entries.push_back(std::move(e));
+  }
+  return entries;
+}
+
+Calibration CalibrationStore::restore(std::size_t number) {
+  const auto files = history_files();
+  if (number == 0 || number > files.size()) {
+    throw Error(history_dir().string(), "no history entry " + std::to_string(number) +
+                                            " (there are " + std::to_string(files.size()) + ")");
+  }
+  Calibration cal = load_calibration(files[number - 1]);
+  // It passed the gate when it was first stored.
+  replace(cal, QualityGate::kPassed);
+  return cal;
+}
+
+}  // namespace accelcal::io

@@ -1,0 +1,74 @@
+// Where the daemon keeps its calibration: a state directory holding `calibration.json` (the one
+// in use) and `history/` with the last few it replaced, any of which can be restored. Every
+// change is atomic (atomic_file.hpp); a corrupt current file is moved aside, never lost and
+// never used.
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "accelcal/calibration.hpp"
+
+namespace accelcal::io {
+
+// The solver's quality-gate verdict, as the caller of replace() states it.
+enum class QualityGate { kPassed, kRejected };
+
+struct StoreLoadResult {
+  std::optional<Calibration> calibration;  // nullopt: nothing stored, or the stored file was bad
+  std::string error;                       // non-empty when the stored file was bad
+  std::filesystem::path moved_aside_to;    // where the bad file now is
+};
+
+struct HistoryEntry {
+  std::size_t number = 0;  // 1 = the calibration replaced most recently, 2 = the one before...
+  std::filesystem::path path;
+  std::string created_utc;              // from the file, empty when it does not load
+  double predicted_rms_error_mg = 0.0;  // from the file, +inf when unknown
+  std::string error;                    // non-empty when the file does not load
+};
+
+class CalibrationStore {
+ public:
+  static constexpr std::size_t kDefaultKeepPrevious = 5;
+  static constexpr const char* kCurrentName = "calibration.json";
+
+  // Creates `directory` (and history/) when missing. Throws accelcal::SystemError.
+  explicit CalibrationStore(std::filesystem::path directory,
+                            std::size_t keep_previous = kDefaultKeepPrevious);
+
+  const std::filesystem::path& directory() const { return directory_; }
+  std::filesystem::path current_path() const { return directory_ / kCurrentName; }
+
+  // The calibration in use. A file that cannot be parsed or validated is renamed to
+  // calibration.json.bad-<UTC time> and reported in `error` (naming the field or line:column
+  // and the new name); the caller then runs uncalibrated. Throws only for I/O failures.
+  StoreLoadResult load();
+
+  // Makes `cal` the calibration in use; the one it replaces goes to the history (oldest
+  // entries beyond keep_previous are deleted). Refuses (accelcal::Error) a calibration the
+  // caller did not pass through the quality gate. Atomic: on failure the current file is
+  // untouched.
+  void replace(const Calibration& cal, QualityGate gate);
+
+  // Previous calibrations, most recent first.
+  std::vector<HistoryEntry> history() const;
+
+  // Makes history entry `number` (1-based, as history() numbers them) the calibration in use;
+  // the current one goes to the history, so a restore can itself be undone. Throws
+  // accelcal::Error for a number that does not exist, io::FormatError for a bad entry.
+  Calibration restore(std::size_t number);
+
+ private:
+  std::filesystem::path history_dir() const { return directory_ / "history"; }
+  std::vector<std::filesystem::path> history_files() const;  // most recent first
+  void prune_history() const;
+
+  std::filesystem::path directory_;
+  std::size_t keep_previous_;
+};
+
+}  // namespace accelcal::io

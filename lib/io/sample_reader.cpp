@@ -1,0 +1,230 @@
+#include "io/sample_reader.hpp"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+
+#include "io/format_error.hpp"
+#include "io/whole_file.hpp"
+
+namespace accelcal::io {
+
+namespace {
+
+constexpr std::size_t kMinColumns = 4;  // t ax ay az
+constexpr std::size_t kMaxColumns = 5;  // + temperature
+
+bool is_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\r';
+}
+bool is_delimiter(char c) {
+  return c == ',' || c == ';';
+}
+bool ends_field(const char* p, const char* end) {
+  return p == end || is_blank(*p) || is_delimiter(*p) || *p == '#';
+}
+
+std::string_view token_at(const char* p, const char* end) {
+  const char* q = p;
+  while (!ends_field(q, end))
+    ++q;
+  return {p, static_cast<std::size_t>(q - p)};
+}
+
+std::string quoted(std::string_view s) {
+  constexpr std::size_t kShown = 24;
+  std::string out = "'";
+  out.append(s.substr(0, kShown));
+  if (s.size() > kShown)
+    out += "...";
+  return out + "'";
+}
+
+std::string column_list(std::size_t n) {
+  return n == kMinColumns ? "4 columns (t, ax, ay, az)" : "5 columns (t, ax, ay, az, temperature)";
+}
+
+// One line of text split into fields; positions kept for messages.
+struct LineCursor {
+  std::string_view source;
+  std::size_t line = 0;
+  const char* begin = nullptr;
+  const char* end = nullptr;
+
+  std::size_t column(const char* p) const { return static_cast<std::size_t>(p - begin) + 1; }
+  [[noreturn]] void fail(const char* p, const std::string& what) const {
+    throw FormatError(std::string(source), line, column(p), what);
+  }
+};
+
+// Parses "# units: X" comments; ignores every other comment.
+std::optional<InputUnits> units_comment(const LineCursor& c, const char* hash) {
+  std::string_view rest(hash + 1, static_cast<std::size_t>(c.end - hash - 1));
+  while (!rest.empty() && is_blank(rest.front()))
+    rest.remove_prefix(1);
+  constexpr std::string_view kKey = "units:";
+  if (rest.substr(0, kKey.size()) != kKey)
+    return std::nullopt;
+  rest.remove_prefix(kKey.size());
+  while (!rest.empty() && is_blank(rest.front()))
+    rest.remove_prefix(1);
+  while (!rest.empty() && is_blank(rest.back()))
+    rest.remove_suffix(1);
+  auto units = input_units_from_string(std::string(rest));
+  if (!units) {
+    c.fail(rest.data(), "unknown units " + quoted(rest) + " (expected g, mps2, counts or raw)");
+  }
+  return units;
+}
+
+std::vector<std::string> header_names(const LineCursor& c) {
+  std::vector<std::string> names;
+  const char* p = c.begin;
+  while (p != c.end && *p != '#') {
+    if (is_blank(*p) || is_delimiter(*p)) {
+      ++p;
+      continue;
+    }
+    const std::string_view name = token_at(p, c.end);
+    names.emplace_back(name);
+    p += name.size();
+  }
+  if (names.size() < kMinColumns || names.size() > kMaxColumns) {
+    c.fail(c.begin, "header line has " + std::to_string(names.size()) +
+                        " columns; expected t, ax, ay, az and optionally a temperature");
+  }
+  return names;
+}
+
+// Reads the numeric fields of a data line into `out`; returns how many there were, or fails at
+// the first bad one (or at the first field beyond `expected` when that is known).
+std::size_t parse_fields(const LineCursor& c, std::size_t expected,
+                         std::array<double, kMaxColumns>& out,
+                         std::array<const char*, kMaxColumns>& starts) {
+  std::size_t n = 0;
+  const char* p = c.begin;
+  bool after_delimiter = false;
+  const std::size_t limit = expected != 0 ? expected : kMaxColumns;
+  for (;;) {
+    while (p != c.end && is_blank(*p))
+      ++p;
+    if (p == c.end || *p == '#') {
+      if (after_delimiter)
+        c.fail(p, "empty field after the last separator");
+      break;
+    }
+    if (is_delimiter(*p))
+      c.fail(p, "empty field (two separators in a row)");
+    if (n == limit) {
+      c.fail(p, "too many columns: expected " + column_list(limit) +
+                    (expected != 0 ? " as on the first line" : ""));
+    }
+    const char* field = p;
+    const char* number = *p == '+' ? p + 1 : p;
+    double value = 0.0;
+    const auto [next, ec] = std::from_chars(number, c.end, value);
+    if (ec == std::errc::result_out_of_range) {
+      c.fail(field, "number out of range: " + quoted(token_at(field, c.end)));
+    }
+    if (ec != std::errc() || !ends_field(next, c.end)) {
+      c.fail(field, "expected a number, got " + quoted(token_at(field, c.end)));
+    }
+    if (!std::isfinite(value)) {
+      c.fail(field, "expected a finite number, got " + quoted(token_at(field, c.end)));
+    }
+    out[n] = value;
+    starts[n] = field;
+    ++n;
+    p = next;
+    while (p != c.end && is_blank(*p))
+      ++p;
+    after_delimiter = p != c.end && is_delimiter(*p);
+    if (after_delimiter)
+      ++p;
+  }
+  return n;
+}
+
+}  // namespace
+
+SampleFile parse_samples(std::string_view text, const std::string& source) {
+  SampleFile file;
+  file.source = source;
+  // About 40 characters per line in typical files; one reservation avoids most regrowth.
+  file.samples.reserve(text.size() / 40 + 16);
+  std::size_t expected = 0;  // columns per line, fixed by the header or the first data line
+  std::size_t expected_line = 0;
+  bool header_allowed = true;
+
+  LineCursor c{source, 0, nullptr, nullptr};
+  const char* p = text.data();
+  const char* const text_end = text.data() + text.size();
+  std::array<double, kMaxColumns> v{};
+  std::array<const char*, kMaxColumns> starts{};
+  while (p < text_end) {
+    const void* nl = std::memchr(p, '\n', static_cast<std::size_t>(text_end - p));
+    const char* line_end = nl != nullptr ? static_cast<const char*>(nl) : text_end;
+    c.line += 1;
+    c.begin = p;
+    c.end = line_end;
+    p = line_end + 1;
+
+    const char* first = c.begin;
+    while (first != c.end && is_blank(*first))
+      ++first;
+    if (first == c.end)
+      continue;
+    if (*first == '#') {
+      if (auto units = units_comment(c, first))
+        file.units = units;
+      continue;
+    }
+    if (header_allowed) {
+      header_allowed = false;
+      double ignored = 0.0;
+      const char* number = *first == '+' ? first + 1 : first;
+      if (std::from_chars(number, c.end, ignored).ec == std::errc::invalid_argument) {
+        file.column_names = header_names(c);
+        expected = file.column_names.size();
+        expected_line = c.line;
+        continue;
+      }
+    }
+    const std::size_t n = parse_fields(c, expected, v, starts);
+    if (expected == 0) {
+      if (n < kMinColumns) {
+        c.fail(c.end, "too few columns: got " + std::to_string(n) + ", expected t, ax, ay, az " +
+                          "and optionally a temperature");
+      }
+      expected = n;
+      expected_line = c.line;
+    } else if (n != expected) {
+      c.fail(c.end, "too few columns: got " + std::to_string(n) + ", expected " +
+                        column_list(expected) + " as on line " + std::to_string(expected_line));
+    }
+    if (!file.samples.empty() && v[0] < file.samples.back().t_s) {
+      c.fail(starts[0], "time goes backwards: " + std::string(token_at(starts[0], c.end)) +
+                            " s after " + std::to_string(file.samples.back().t_s) + " s");
+    }
+    Sample& s = file.samples.emplace_back();
+    s.t_s = v[0];
+    s.v = Eigen::Vector3d(v[1], v[2], v[3]);
+    if (expected == kMaxColumns)
+      s.temp_c = v[4];
+  }
+  if (file.samples.empty()) {
+    throw FormatError(source, "",
+                      text.empty() ? "no samples: the input is empty"
+                                   : "no samples: only comments, blank lines or a header");
+  }
+  file.has_temperature = expected == kMaxColumns;
+  return file;
+}
+
+SampleFile read_samples(const std::string& path) {
+  const std::string content = read_whole_file(path);
+  return parse_samples(content, path == "-" ? "<stdin>" : path);
+}
+
+}  // namespace accelcal::io

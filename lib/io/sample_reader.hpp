@@ -1,0 +1,34 @@
+// Reads accelerometer samples from text: columns t (s), ax, ay, az and an optional temperature
+// (degrees C), separated by commas, semicolons or whitespace; an optional header line; `#`
+// comments. A comment `# units: g|mps2|counts|raw` (as SampleWriter writes) is reported so a
+// recording can say what it holds. Every error names file:line:column.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "accelcal/calibration.hpp"
+#include "accelcal/sample.hpp"
+
+namespace accelcal::io {
+
+struct SampleFile {
+  std::string source;  // the name errors use ("-" reads as "<stdin>")
+  std::vector<Sample> samples;
+  bool has_temperature = false;           // five columns
+  std::optional<InputUnits> units;        // from a `# units:` comment, if any
+  std::vector<std::string> column_names;  // from the header line, empty without one
+};
+
+// Parses `text`; `source` names it in errors. Throws io::FormatError for empty input (no
+// samples), a non-numeric field, NaN or infinity, a wrong column count (4 or 5, and the same on
+// every line), or time going backwards.
+SampleFile parse_samples(std::string_view text, const std::string& source);
+
+// Reads the whole file (or standard input for "-") and parses it. Throws accelcal::SystemError
+// when the file cannot be read, io::FormatError for bad content.
+SampleFile read_samples(const std::string& path);
+
+}  // namespace accelcal::io

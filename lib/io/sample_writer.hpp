@@ -1,0 +1,43 @@
+// Writes samples as the CSV that sample_reader.hpp reads: a `# units:` comment when the units
+// are known, a header line `t_s,ax,ay,az[,temp_c]`, then one line per sample with every number
+// in its shortest exact form (std::to_chars), so reading back gives the same doubles.
+// `accelcal simulate`, `accelcal apply` and `accelctl record` all write this format.
+#pragma once
+
+#include <optional>
+#include <ostream>
+#include <string>
+
+#include "accelcal/calibration.hpp"
+#include "accelcal/sample.hpp"
+
+namespace accelcal::io {
+
+struct SampleWriterOptions {
+  bool with_temperature = false;    // a fifth column temp_c
+  std::optional<InputUnits> units;  // written as `# units: NAME`
+  std::string comment;              // optional first comment line (no newlines)
+};
+
+class SampleWriter {
+ public:
+  // Writes the comments and the header line at once.
+  SampleWriter(std::ostream& out, SampleWriterOptions options);
+
+  // One line. With a temperature column, a NaN temperature is written as the last finite one
+  // (or 0 before any), since the reader rejects non-finite fields.
+  void write(const Sample& s);
+  void flush() { out_.flush(); }
+  std::size_t written() const { return written_; }
+
+ private:
+  std::ostream& out_;
+  SampleWriterOptions options_;
+  double last_temp_c_ = 0.0;
+  std::size_t written_ = 0;
+};
+
+// The data line for one sample, without the newline ("0.01,0.001,-0.002,1.0003").
+std::string format_sample_line(const Sample& s, bool with_temperature);
+
+}  // namespace accelcal::io

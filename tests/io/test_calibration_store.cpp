@@ -1,0 +1,103 @@
+#include <gtest/gtest.h>
+
+#include "io/calibration_file.hpp"
+#include "io/calibration_json.hpp"
+#include "io/calibration_store.hpp"
+#include "io/format_error.hpp"
+#include "sample_calibration.hpp"
+#include "temp_dir.hpp"
+
+namespace accelcal::io {
+namespace {
+
+Calibration numbered(int n) {
+  Calibration c = testing::full_calibration(1.0 + n * 0.001);
+  c.quality.predicted_rms_error_mg = n;
+  return c;
+}
+
+TEST(CalibrationStore, EmptyStoreLoadsNothingAndNoError) {
+  testing::TempDir dir;
+  CalibrationStore store(dir.path() / "state");
+  const auto r = store.load();
+  EXPECT_FALSE(r.calibration.has_value());
+  EXPECT_TRUE(r.error.empty());
+  EXPECT_TRUE(store.history().empty());
+}
+
+TEST(CalibrationStore, ReplaceKeepsTheLastFewAndRestoresThem) {
+  testing::TempDir dir;
+  CalibrationStore store(dir.path(), 3);
+  for (int n = 1; n <= 6; ++n)
+    store.replace(numbered(n), QualityGate::kPassed);
+  EXPECT_EQ(store.load().calibration->quality.predicted_rms_error_mg, 6.0);
+  const auto h = store.history();
+  ASSERT_EQ(h.size(), 3u);  // 5, 4, 3 kept; 2 and 1 pruned
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    EXPECT_EQ(h[i].number, i + 1);
+    EXPECT_TRUE(h[i].error.empty()) << h[i].error;
+    EXPECT_EQ(h[i].predicted_rms_error_mg, 5.0 - static_cast<double>(i));
+  }
+
+  const Calibration restored = store.restore(2);  // the 4th
+  EXPECT_EQ(restored.quality.predicted_rms_error_mg, 4.0);
+  EXPECT_EQ(store.load().calibration->matrix, numbered(4).matrix);
+  // The calibration it replaced (6) is now the most recent history entry: undoable.
+  EXPECT_EQ(store.history().front().predicted_rms_error_mg, 6.0);
+  EXPECT_EQ(store.restore(1).quality.predicted_rms_error_mg, 6.0);
+  EXPECT_THROW(store.restore(0), Error);
+  EXPECT_THROW(store.restore(4), Error);
+}
+
+TEST(CalibrationStore, RefusesACalibrationThatFailedTheGate) {
+  testing::TempDir dir;
+  CalibrationStore store(dir.path());
+  store.replace(numbered(1), QualityGate::kPassed);
+  const std::string before = testing::slurp(store.current_path());
+  EXPECT_THROW(store.replace(numbered(2), QualityGate::kRejected), Error);
+  EXPECT_EQ(testing::slurp(store.current_path()), before);
+  EXPECT_TRUE(store.history().empty());
+}
+
+TEST(CalibrationStore, CorruptCurrentFileIsMovedAsideWithAClearError) {
+  testing::TempDir dir;
+  CalibrationStore store(dir.path());
+  store.replace(numbered(1), QualityGate::kPassed);
+  const std::string text = calibration_to_text(numbered(2));
+  const std::string bad = text.substr(0, text.size() - 40);  // truncated by a crash elsewhere
+  testing::spit(store.current_path(), bad);
+
+  const auto r = store.load();
+  EXPECT_FALSE(r.calibration.has_value());
+  EXPECT_NE(r.error.find(store.current_path().string()), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("invalid JSON"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("moved aside"), std::string::npos) << r.error;
+  EXPECT_FALSE(std::filesystem::exists(store.current_path()));
+  ASSERT_TRUE(std::filesystem::exists(r.moved_aside_to));
+  EXPECT_EQ(testing::slurp(r.moved_aside_to), bad);  // kept byte for byte
+  EXPECT_NE(r.moved_aside_to.filename().string().find("calibration.json.bad-"), std::string::npos);
+
+  // The next load starts clean; a new calibration can be stored.
+  EXPECT_TRUE(store.load().error.empty());
+  store.replace(numbered(3), QualityGate::kPassed);
+  EXPECT_EQ(store.load().calibration->quality.predicted_rms_error_mg, 3.0);
+}
+
+TEST(CalibrationStore, AHistoryEntryThatDoesNotLoadIsReportedAndNotRestored) {
+  testing::TempDir dir;
+  CalibrationStore store(dir.path());
+  store.replace(numbered(1), QualityGate::kPassed);
+  store.replace(numbered(2), QualityGate::kPassed);
+  const auto h = store.history();
+  ASSERT_EQ(h.size(), 1u);
+  // Break the history entry (it is a hard link of the old file: replace, don't edit in place).
+  std::filesystem::remove(h[0].path);
+  testing::spit(h[0].path, "{\"format\": \"accelcal-calibration\", \"version\": 7}");
+  EXPECT_NE(store.history()[0].error.find("unsupported version 7"), std::string::npos);
+  const std::string before = testing::slurp(store.current_path());
+  EXPECT_THROW(store.restore(1), FormatError);
+  EXPECT_EQ(testing::slurp(store.current_path()), before);
+}
+
+}  // namespace
+}  // namespace accelcal::io
