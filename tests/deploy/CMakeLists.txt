@@ -1,0 +1,54 @@
+# Deployment: the systemd glue (unit tests, also run on arm64 under qemu) and checks of what
+# `cmake --install` produces (units verified and rated by systemd-analyze, sysusers entry).
+include(GoogleTest)
+# The daemon's source file itself, so this test needs nothing else of the daemon.
+add_executable(test_systemd_notify test_systemd_notify.cpp
+                                   ${PROJECT_SOURCE_DIR}/daemon/systemd_notify.cpp)
+target_include_directories(test_systemd_notify PRIVATE ${PROJECT_SOURCE_DIR}/daemon)
+target_link_libraries(test_systemd_notify PRIVATE accelcal::core accelcal_warnings
+                      GTest::gtest_main)
+if(TARGET PkgConfig::SYSTEMD)
+  target_link_libraries(test_systemd_notify PRIVATE PkgConfig::SYSTEMD)
+endif()
+gtest_discover_tests(test_systemd_notify PROPERTIES LABELS unit)
+
+# The install checks run host tools on the installed tree; not for a cross build.
+find_program(ACCELCAL_SYSTEMD_ANALYZE systemd-analyze)
+if(CMAKE_CROSSCOMPILING OR NOT ACCELCAL_SYSTEMD_ANALYZE)
+  return()
+endif()
+
+# What the service's exposure may be at most: "SAFE" is below 2.0 in systemd-analyze's terms
+# (for comparison, on Debian 12: gpsd 9.6, chrony 3.7, systemd-timesyncd 2.3).
+set(ACCELCAL_MAX_EXPOSURE 2.0 CACHE STRING "Highest systemd-analyze security exposure accepted")
+
+set(_check ${CMAKE_CURRENT_SOURCE_DIR}/check-install.sh ${PROJECT_BINARY_DIR}
+           ${CMAKE_INSTALL_PREFIX})
+get_property(_unitdir GLOBAL PROPERTY ACCELCAL_SYSTEMD_UNITDIR)
+set(_expected ${_unitdir}/accelcald.service ${_unitdir}/accelcald.socket
+              lib/sysusers.d/accelcal.conf lib/tmpfiles.d/accelcal.conf
+              lib/udev/rules.d/60-accelcal.rules ${CMAKE_INSTALL_DOCDIR}/deployment.md
+              ${CMAKE_INSTALL_DOCDIR}/install-raspberry-pi.md)
+if(TARGET accelcald)
+  list(APPEND _expected ${CMAKE_INSTALL_SBINDIR}/accelcald)
+endif()
+foreach(program accelctl accelcal)
+  if(TARGET ${program})
+    list(APPEND _expected ${CMAKE_INSTALL_BINDIR}/${program})
+  endif()
+endforeach()
+if(EXISTS ${PROJECT_SOURCE_DIR}/config/accelcald.toml)
+  list(APPEND _expected ${CMAKE_INSTALL_FULL_SYSCONFDIR}/accelcal/accelcald.toml)
+endif()
+
+add_test(NAME deploy.install_files COMMAND ${_check} files ${_expected})
+add_test(NAME deploy.sysusers COMMAND ${_check} sysusers)
+add_test(NAME deploy.security_exposure COMMAND ${_check} security ${ACCELCAL_MAX_EXPOSURE})
+set(_tests deploy.install_files deploy.sysusers deploy.security_exposure)
+# verify needs the daemon's binary (ExecStart=) in the installed tree.
+if(TARGET accelcald)
+  add_test(NAME deploy.systemd_verify COMMAND ${_check} verify)
+  list(APPEND _tests deploy.systemd_verify)
+endif()
+# Each test installs into its own temporary root; they share nothing and may run in parallel.
+set_tests_properties(${_tests} PROPERTIES LABELS "integration;deploy" TIMEOUT 120)

@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# Installs the build into a temporary DESTDIR (`cmake --install`) and checks what landed there.
+# Usage: check-install.sh BUILD_DIR PREFIX CHECK [ARG]
+#   files PATH...      each PATH (relative to PREFIX, or absolute like /etc/...) is installed
+#   verify             `systemd-analyze verify` passes on the installed units
+#   security MAX       `systemd-analyze security --offline=yes` rates accelcald.service <= MAX
+#   sysusers           the installed sysusers.d entry creates the user and groups in a new root
+set -euo pipefail
+build=$1 prefix=$2 check=$3
+shift 3
+
+root=$(mktemp -d /tmp/accelcal-install-XXXXXX)
+trap 'rm -rf "$root"' EXIT
+DESTDIR="$root" cmake --install "$build" >"$root.log" 2>&1 || { cat "$root.log"; exit 1; }
+rm -f "$root.log"
+units="$root$prefix/lib/systemd/system"
+
+case "$check" in
+  files)
+    missing=0
+    for f in "$@"; do
+      [[ "$f" == /* ]] && path="$root$f" || path="$root$prefix/$f"
+      if [[ -e "$path" ]]; then echo "installed: $f"; else echo "MISSING: $f"; missing=1; fi
+    done
+    exit $missing
+    ;;
+  verify)
+    # verify looks the ExecStart= binaries up on this machine, where they are not installed:
+    # check copies of the units whose commands point into DESTDIR instead.
+    copies="$root/verify"
+    mkdir -p "$copies"
+    for unit in "$units"/accelcald.service "$units"/accelcald.socket; do
+      sed -E "s#^(Exec[A-Za-z]*=)$prefix/#\1$root$prefix/#" "$unit" >"$copies/$(basename "$unit")"
+    done
+    grep -H '^ExecStart=' "$copies/accelcald.service"
+    out=$(systemd-analyze verify "$copies/accelcald.service" "$copies/accelcald.socket" 2>&1) ||
+      { echo "$out"; echo "systemd-analyze verify failed"; exit 1; }
+    # verify exits 0 on some warnings (unknown keys, bad values): those are failures here.
+    if [[ -n "$out" ]]; then echo "$out"; echo "systemd-analyze verify printed warnings"; exit 1; fi
+    echo "systemd-analyze verify: accelcald.service and accelcald.socket are clean"
+    ;;
+  security)
+    max=$1
+    out=$(systemd-analyze security --offline=yes "$units/accelcald.service" 2>&1) || true
+    echo "$out" | grep -E '^✗' || true
+    line=$(echo "$out" | grep 'Overall exposure level for accelcald.service' || true)
+    echo "$line"
+    exposure=$(echo "$line" | sed -nE 's/.*accelcald\.service: ([0-9]+\.[0-9]+).*/\1/p')
+    if [[ -z "$exposure" ]]; then echo "$out"; echo "no exposure figure found"; exit 1; fi
+    if awk -v e="$exposure" -v m="$max" 'BEGIN { exit !(e > m) }'; then
+      echo "exposure $exposure is above $max"; exit 1
+    fi
+    echo "exposure $exposure <= $max"
+    ;;
+  sysusers)
+    conf="$root$prefix/lib/sysusers.d/accelcal.conf"
+    mkdir -p "$root/etc"
+    systemd-sysusers --root="$root" "$conf"
+    for group in i2c gpio; do
+      members=$(awk -F: -v g="$group" '$1 == g { print $4 }' "$root/etc/group")
+      [[ ",$members," == *,accelcal,* ]] || { echo "accelcal is not in group $group"; exit 1; }
+    done
+    entry=$(grep '^accelcal:' "$root/etc/passwd") || { echo "no user accelcal"; exit 1; }
+    echo "$entry"
+    [[ "$entry" == *:/usr/sbin/nologin ]] || { echo "accelcal can log in"; exit 1; }
+    ;;
+  *)
+    echo "unknown check $check"; exit 2 ;;
+esac
