@@ -4,6 +4,6 @@
 file(GLOB ACCELCAL_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(accelcal_sim STATIC ${ACCELCAL_SIM_SOURCES})
 add_library(accelcal::sim ALIAS accelcal_sim)
-target_include_directories(accelcal_sim PUBLIC ${PROJECT_SOURCE_DIR}/lib)
+target_include_directories(accelcal_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(accelcal_sim PUBLIC accelcal::core Eigen3::Eigen PRIVATE accelcal_warnings)
 set_target_properties(accelcal_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,5 @@
+add_executable(bench_detector bench_static_detector.cpp)
+target_link_libraries(bench_detector PRIVATE accelcal::calib accelcal::sim accelcal_warnings
+                      benchmark::benchmark)
+target_compile_definitions(bench_detector PRIVATE
+                           ACCELCAL_SHARED_DATA_DIR="${ACCELCAL_SHARED_DATA_DIR}")

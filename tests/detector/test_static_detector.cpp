@@ -1,0 +1,319 @@
+// The static detector against simulated sessions with a known truth (lib/sim) and against the
+// xsens recording that IMU-TK ships as its test data.
+#include "calib/static_detector.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <vector>
+
+#include "accelcal/error.hpp"
+#include "sim/simulated_accelerometer.hpp"
+
+namespace accelcal::calib {
+namespace {
+
+struct Session {
+  std::vector<Sample> samples;
+  std::vector<sim::StillInterval> truth;
+};
+
+Session simulate(const sim::OperatorScript& script, const sim::SensorModelOptions& sensor = {},
+                 InputUnits units = InputUnits::kG) {
+  sim::SimulatedAccelerometer acc(
+      sim::Operator(script),
+      sim::SensorModel(sim::random_mpu6050_error(script.seed, units), sensor));
+  Session s;
+  s.samples = acc.generate_all();
+  s.truth = acc.op().still_intervals();
+  return s;
+}
+
+std::vector<Segment> detect(const std::vector<Sample>& samples, const DetectorOptions& o = {}) {
+  StaticDetector d(o);
+  std::vector<Segment> out;
+  for (const Sample& s : samples)
+    if (auto seg = d.push(s))
+      out.push_back(*seg);
+  if (auto seg = d.flush())
+    out.push_back(*seg);
+  return out;
+}
+
+// How far inside a true still interval a segment may start or end: the trim, plus up to one
+// window for the block in which the motion began or ended (blocks are not aligned with the
+// truth), plus half a window for the slow ends of a minimum-jerk turn. Over 20 seeds the worst
+// seen is 0.42 s for the defaults (0.5 s allowed).
+double boundary_tolerance(const DetectorOptions& o) {
+  return o.edge_trim_s + 1.5 * o.window_s;
+}
+
+// Checks that every segment lies inside one true still interval and that every interval long
+// enough to survive trimming has exactly one segment, with boundaries within tolerance.
+void expect_matches_truth(const std::vector<Segment>& segments,
+                          const std::vector<sim::StillInterval>& truth, const DetectorOptions& o) {
+  const double tol = boundary_tolerance(o);
+  const double slack = 0.02;  // one sample at 100 Hz and rounding
+  for (const Segment& seg : segments) {
+    bool inside = false;
+    for (const sim::StillInterval& s : truth)
+      inside |= seg.start_t_s >= s.start_t_s - slack && seg.end_t_s <= s.end_t_s + slack;
+    EXPECT_TRUE(inside) << "segment " << seg.start_t_s << ".." << seg.end_t_s << " contains motion";
+  }
+  for (const sim::StillInterval& s : truth) {
+    if (s.end_t_s - s.start_t_s < o.min_hold_s + 2.0 * tol)
+      continue;  // may legitimately be dropped as too short
+    int found = 0;
+    for (const Segment& seg : segments) {
+      if (seg.start_t_s < s.start_t_s - slack || seg.end_t_s > s.end_t_s + slack)
+        continue;
+      ++found;
+      EXPECT_LE(seg.start_t_s - s.start_t_s, tol) << "late start in " << s.start_t_s;
+      EXPECT_LE(s.end_t_s - seg.end_t_s, tol) << "early end in " << s.start_t_s;
+    }
+    EXPECT_EQ(found, 1) << "still interval " << s.start_t_s << ".." << s.end_t_s;
+  }
+}
+
+sim::OperatorScript random_script(std::uint64_t seed, std::size_t poses, double hold_s = 3.0) {
+  sim::OperatorScript script;
+  script.poses = sim::random_poses(poses, seed, hold_s, 1.5, 30.0, 0.5);
+  script.seed = seed;
+  return script;
+}
+
+TEST(StaticDetector, FindsEverySimulatedHoldOnATable) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const Session s = simulate(random_script(seed, 20));
+    const std::vector<Segment> segments = detect(s.samples);
+    EXPECT_EQ(segments.size(), s.truth.size()) << "seed " << seed;
+    expect_matches_truth(segments, s.truth, {});
+  }
+}
+
+TEST(StaticDetector, HandTremorStillCountsAsStatic) {
+  sim::OperatorScript script = random_script(7, 20);
+  script.motion = sim::MotionOptions::hand_held();
+  const Session s = simulate(script);
+  const std::vector<Segment> segments = detect(s.samples);
+  EXPECT_EQ(segments.size(), s.truth.size());
+  expect_matches_truth(segments, s.truth, {});
+}
+
+TEST(StaticDetector, SplitsAHoldAtAJolt) {
+  sim::OperatorScript script = random_script(11, 12, 6.0);
+  script.motion.jolt_probability = 1.0;
+  const Session s = simulate(script);
+  ASSERT_EQ(s.truth.size(), 24u);  // every hold split in two by its jolt
+  const std::vector<Segment> segments = detect(s.samples);
+  EXPECT_EQ(segments.size(), s.truth.size());
+  expect_matches_truth(segments, s.truth, {});
+}
+
+TEST(StaticDetector, DropsJoltedHoldPartsThatAreTooShort) {
+  sim::OperatorScript script = random_script(12, 12, 2.0);
+  script.motion.jolt_probability = 1.0;
+  script.motion.jolt_peak_g = 0.3;
+  const Session s = simulate(script);
+  const std::vector<Segment> segments = detect(s.samples);
+  // Halves of about one second minus the trims cannot make a 1 s hold; none may span a jolt.
+  EXPECT_LT(segments.size(), s.truth.size() / 2);
+  expect_matches_truth(segments, s.truth, {});
+}
+
+TEST(StaticDetector, NeedsNoInitialStillPeriod) {
+  sim::OperatorScript script = random_script(5, 15);
+  script.poses.front().hold_s = 0.1;  // the stream starts in the middle of a turn
+  const Session s = simulate(script);
+  const std::vector<Segment> segments = detect(s.samples);
+  EXPECT_EQ(segments.size(), s.truth.size() - 1);
+  expect_matches_truth(segments, s.truth, {});
+}
+
+TEST(StaticDetector, EstimatesTheNoiseFloorFromTheStream) {
+  sim::SensorModelOptions sensor;
+  sensor.noise_g = 0.0035;
+  const Session s = simulate(random_script(3, 10), sensor);
+  StaticDetector d;
+  for (const Sample& x : s.samples)
+    d.push(x);
+  // The true per-axis noise in g is 3.5 mg times the sensor's sensitivity (within 3 %); the
+  // estimate is the quietest second, so it lies a little below the truth.
+  EXPECT_GT(d.noise_rms(), 0.7 * sensor.noise_g);
+  EXPECT_LT(d.noise_rms(), 1.1 * sensor.noise_g);
+}
+
+TEST(StaticDetector, SameSegmentsInAnyUnits) {
+  const Session s = simulate(random_script(21, 15));
+  std::vector<Sample> scaled = s.samples;
+  const Eigen::Vector3d offset(32768.0, 32100.0, 33500.0);
+  for (Sample& x : scaled)
+    x.v = x.v * 1000.0 + offset;
+  const std::vector<Segment> a = detect(s.samples);
+  const std::vector<Segment> b = detect(scaled);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_FALSE(a.empty());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].first_index, b[i].first_index);
+    EXPECT_EQ(a[i].count, b[i].count);
+    EXPECT_LT((a[i].mean * 1000.0 + offset - b[i].mean).norm(), 1e-6);
+    EXPECT_LT((a[i].variance * 1e6 - b[i].variance).norm(), 1e-6 * b[i].variance.norm());
+  }
+}
+
+TEST(StaticDetector, ConfiguredThresholdReplacesTheEstimate) {
+  const Session s = simulate(random_script(4, 10));
+  DetectorOptions o;
+  o.variance_threshold = 4.0 * 3.0 * 0.0035 * 0.0035;  // 4x the true noise variance (g^2)
+  StaticDetector d(o);
+  EXPECT_DOUBLE_EQ(d.noise_variance(), *o.variance_threshold / o.threshold_factor);
+  const std::vector<Segment> segments = detect(s.samples, o);
+  EXPECT_EQ(segments.size(), s.truth.size());
+  expect_matches_truth(segments, s.truth, o);
+}
+
+TEST(StaticDetector, SegmentFieldsDescribeTheKeptSamples) {
+  sim::OperatorScript script = random_script(8, 5);
+  const Session s = simulate(script);
+  const std::vector<Segment> segments = detect(s.samples);
+  ASSERT_FALSE(segments.empty());
+  for (const Segment& seg : segments) {
+    ASSERT_LE(seg.first_index + seg.count, s.samples.size());
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    double temp = 0.0;
+    for (std::size_t i = 0; i < seg.count; ++i) {
+      mean += s.samples[seg.first_index + i].v;
+      temp += s.samples[seg.first_index + i].temp_c;
+    }
+    mean /= static_cast<double>(seg.count);
+    Eigen::Vector3d var = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < seg.count; ++i) {
+      const Eigen::Vector3d d = s.samples[seg.first_index + i].v - mean;
+      var += d.cwiseProduct(d);
+    }
+    var /= static_cast<double>(seg.count - 1);
+    EXPECT_LT((seg.mean - mean).norm(), 1e-12);
+    EXPECT_LT((seg.variance - var).norm(), 1e-9 * var.norm());
+    EXPECT_NEAR(seg.temp_c, temp / static_cast<double>(seg.count), 1e-9);
+    EXPECT_DOUBLE_EQ(seg.start_t_s, s.samples[seg.first_index].t_s);
+    EXPECT_DOUBLE_EQ(seg.end_t_s, s.samples[seg.first_index + seg.count - 1].t_s);
+    EXPECT_GE(seg.duration_s(), DetectorOptions{}.min_hold_s);
+  }
+}
+
+TEST(StaticDetector, SkipsAndCountsBadSamples) {
+  const Session s = simulate(random_script(9, 4));
+  std::vector<Sample> bad = s.samples;
+  bad[100].v[1] = std::numeric_limits<double>::quiet_NaN();
+  bad[200].t_s = bad[199].t_s;  // time did not advance
+  StaticDetector d;
+  std::size_t found = 0;
+  for (const Sample& x : bad)
+    found += d.push(x) ? 1 : 0;
+  found += d.flush() ? 1 : 0;
+  EXPECT_EQ(d.counters().nonfinite, 1u);
+  EXPECT_EQ(d.counters().time_backwards, 1u);
+  EXPECT_EQ(d.counters().samples, bad.size() - 2);
+  EXPECT_EQ(found, s.truth.size());
+}
+
+TEST(StaticDetector, AGapEndsTheHold) {
+  sim::OperatorScript script;
+  script.poses = sim::poses_from_directions({Eigen::Vector3d::UnitZ()}, 8.0);
+  const Session s = simulate(script);
+  std::vector<Sample> gapped = s.samples;
+  for (std::size_t i = gapped.size() / 2; i < gapped.size(); ++i)
+    gapped[i].t_s += 2.0;  // a two-second dropout in the middle
+  StaticDetector d;
+  std::vector<Segment> out;
+  for (const Sample& x : gapped)
+    if (auto seg = d.push(x))
+      out.push_back(*seg);
+  if (auto seg = d.flush())
+    out.push_back(*seg);
+  EXPECT_EQ(d.counters().gaps, 1u);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_LT(out[0].end_t_s, gapped[gapped.size() / 2].t_s);
+  EXPECT_GE(out[1].start_t_s, gapped[gapped.size() / 2].t_s);
+}
+
+TEST(StaticDetector, ProgressFollowsTheHold) {
+  sim::OperatorScript script;
+  script.poses =
+      sim::poses_from_directions({Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX()}, 4.0, 2.0);
+  sim::SimulatedAccelerometer acc(sim::Operator(script),
+                                  sim::SensorModel(Calibration::nominal(InputUnits::kG)));
+  StaticDetector d;
+  double max_fraction = 0.0;
+  bool still_during_turn = false;
+  while (!acc.finished()) {
+    const Sample x = acc.next();
+    d.push(x);
+    const HoldProgress p = d.progress();
+    if (x.t_s > 3.0)  // well into the first hold
+      max_fraction = std::max(max_fraction, p.fraction);
+    if (x.t_s > 4.8 && x.t_s < 5.2)  // the fastest part of the turn
+      still_during_turn |= p.still;
+    EXPECT_LE(p.fraction, 1.0);
+    EXPECT_LE(p.kept_s, p.still_s);
+  }
+  EXPECT_DOUBLE_EQ(max_fraction, 1.0);
+  EXPECT_FALSE(still_during_turn);
+}
+
+TEST(StaticDetector, RejectsBadOptions) {
+  DetectorOptions o;
+  o.min_hold_s = 0.0;
+  EXPECT_THROW(StaticDetector{o}, Error);
+  o = {};
+  o.window_s = -1.0;
+  EXPECT_THROW(StaticDetector{o}, Error);
+  o = {};
+  o.edge_trim_s = 100.0;
+  EXPECT_THROW(StaticDetector{o}, Error);
+  o = {};
+  o.variance_threshold = 0.0;
+  EXPECT_THROW(StaticDetector{o}, Error);
+}
+
+// The xsens file: four whitespace-separated columns t ax ay az (raw counts). A tiny loader;
+// the product's reader lives in lib/io.
+std::vector<Sample> load_xsens(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::vector<Sample> out;
+  double t = 0, x = 0, y = 0, z = 0;
+  while (in >> t >> x >> y >> z) {
+    Sample s;
+    s.t_s = t;
+    s.v = {x, y, z};
+    out.push_back(s);
+  }
+  return out;
+}
+
+TEST(StaticDetector, XsensRecordingHasAtLeastTheHoldsImuTkFinds) {
+  const std::filesystem::path path =
+      std::filesystem::path(ACCELCAL_SHARED_DATA_DIR) / "xsens" / "xsens_acc.mat";
+  if (!std::filesystem::exists(path))
+    GTEST_SKIP() << path << " absent";
+  const std::vector<Sample> samples = load_xsens(path);
+  ASSERT_GT(samples.size(), 50000u);
+  const std::vector<Segment> segments = detect(samples);
+  EXPECT_GE(segments.size(), 38u);  // IMU-TK: 38, and it needs the first 30-50 s still
+  double previous_end = -1.0;
+  for (const Segment& seg : segments) {
+    EXPECT_GT(seg.start_t_s, previous_end);
+    EXPECT_GE(seg.duration_s(), 1.0);
+    previous_end = seg.end_t_s;
+  }
+  // The first 50 s are static: one segment covering most of it.
+  ASSERT_FALSE(segments.empty());
+  EXPECT_LT(segments.front().start_t_s, 1.0);
+  EXPECT_GT(segments.front().end_t_s, 45.0);
+}
+
+}  // namespace
+}  // namespace accelcal::calib

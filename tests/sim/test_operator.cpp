@@ -1,0 +1,153 @@
+#include "sim/operator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "accelcal/error.hpp"
+
+namespace accelcal::sim {
+namespace {
+
+OperatorScript faces_script() {
+  OperatorScript s;
+  s.poses = six_face_poses(3.0, 1.5);
+  return s;
+}
+
+TEST(Operator, HoldsFollowTheScript) {
+  const Operator op(faces_script());
+  ASSERT_EQ(op.holds().size(), 6u);
+  double t = 0.0;
+  for (std::size_t i = 0; i < 6; ++i) {
+    const HoldTruth& h = op.holds()[i];
+    EXPECT_DOUBLE_EQ(h.start_t_s, t);
+    EXPECT_DOUBLE_EQ(h.end_t_s, t + 3.0);
+    t += 3.0 + 1.5;
+    // On a table the specific force during a hold is exactly the pose's up direction.
+    const double mid = 0.5 * (h.start_t_s + h.end_t_s);
+    EXPECT_LT((op.specific_force_g(mid) - h.up_sensor).norm(), 1e-12);
+    EXPECT_TRUE(op.is_still(mid));
+  }
+  EXPECT_DOUBLE_EQ(op.end_t_s(), 6 * 3.0 + 5 * 1.5);
+  EXPECT_FALSE(op.finished(op.end_t_s() - 0.01));
+  EXPECT_TRUE(op.finished(op.end_t_s()));
+  EXPECT_FALSE(op.is_still(3.75));  // mid-turn
+}
+
+TEST(Operator, TurnsAreSmoothAndMove) {
+  const Operator op(faces_script());
+  Eigen::Vector3d previous = op.specific_force_g(0.0);
+  double max_step = 0.0, max_dev = 0.0;
+  for (double t = 0.001; t < op.end_t_s(); t += 0.001) {
+    const Eigen::Vector3d f = op.specific_force_g(t);
+    max_step = std::max(max_step, (f - previous).norm());
+    max_dev = std::max(max_dev, std::abs(f.norm() - 1.0));
+    previous = f;
+  }
+  // 180-degree turns in 1.5 s with a 0.15 g push: no jumps, but real motion.
+  EXPECT_LT(max_step, 0.01);
+  EXPECT_GT(max_dev, 0.05);
+}
+
+TEST(Operator, TremorHasTheRequestedRms) {
+  OperatorScript s;
+  s.poses = poses_from_directions({Eigen::Vector3d::UnitZ()}, 60.0);
+  s.motion = MotionOptions::hand_held();
+  s.motion.wobble_deg = 0.0;
+  const Operator op(s);
+  Eigen::Vector3d sum_sq = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (double t = 0.0; t < 60.0; t += 0.01, ++n) {
+    const Eigen::Vector3d d = op.specific_force_g(t) - Eigen::Vector3d::UnitZ();
+    sum_sq += d.cwiseProduct(d);
+  }
+  for (int axis = 0; axis < 3; ++axis)
+    EXPECT_NEAR(std::sqrt(sum_sq[axis] / n), s.motion.tremor_g, 0.15 * s.motion.tremor_g);
+}
+
+TEST(Operator, JoltsSplitHoldsIntoTwoStillIntervals) {
+  OperatorScript s = faces_script();
+  s.motion.jolt_probability = 1.0;
+  const Operator op(s);
+  const std::vector<StillInterval> still = op.still_intervals();
+  ASSERT_EQ(still.size(), 12u);
+  for (const HoldTruth& h : op.holds()) {
+    ASSERT_TRUE(h.jolt_t_s.has_value());
+    EXPECT_GT(*h.jolt_t_s, h.start_t_s);
+    EXPECT_LT(*h.jolt_t_s, h.end_t_s);
+    const double angle = std::acos(std::clamp(h.up_sensor.dot(h.up_after_jolt), -1.0, 1.0));
+    EXPECT_NEAR(angle * 180.0 / std::numbers::pi, s.motion.jolt_tilt_deg, 1e-9);
+    const double during = *h.jolt_t_s + 0.5 * s.motion.jolt_duration_s;
+    EXPECT_GT((op.specific_force_g(during) - op.nominal_up(during)).norm(), 0.4);
+    EXPECT_FALSE(op.is_still(during));
+  }
+}
+
+TEST(Operator, TemperatureWarmsUpMonotonically) {
+  const Operator op(faces_script());
+  const MotionOptions m;
+  EXPECT_DOUBLE_EQ(op.temperature_c(0.0), m.temp_start_c);
+  double previous = op.temperature_c(0.0);
+  for (double t = 1.0; t < 2000.0; t += 1.0) {
+    const double temp = op.temperature_c(t);
+    EXPECT_GT(temp, previous);
+    EXPECT_LT(temp, m.temp_end_c);
+    previous = temp;
+  }
+  EXPECT_NEAR(previous, m.temp_end_c, 0.01);
+}
+
+TEST(Operator, ClosedLoopHoldsTheRequestedPose) {
+  OperatorScript s;
+  s.poses = poses_from_directions({Eigen::Vector3d::UnitZ()}, 2.0);
+  s.closed_loop = true;
+  s.max_duration_s = 30.0;
+  Operator op(s);
+  EXPECT_TRUE(std::isinf(op.holds().back().end_t_s));
+  EXPECT_LT((op.specific_force_g(10.0) - Eigen::Vector3d::UnitZ()).norm(), 1e-12);  // waits
+  const Eigen::Vector3d wanted = Eigen::Vector3d(1, -1, 0.5).normalized();
+  ASSERT_TRUE(op.request_pose(wanted, 10.0));
+  ASSERT_EQ(op.holds().size(), 2u);
+  EXPECT_DOUBLE_EQ(op.holds()[0].end_t_s, 10.0 + s.reaction_s);
+  EXPECT_DOUBLE_EQ(op.holds()[1].start_t_s, 10.0 + s.reaction_s + s.request_turn_s);
+  EXPECT_LT((op.specific_force_g(15.0) - wanted).norm(), 1e-12);
+  EXPECT_FALSE(op.finished(29.0));
+  EXPECT_TRUE(op.finished(30.0));
+
+  OperatorScript open = s;
+  open.closed_loop = false;
+  Operator open_op(open);
+  EXPECT_FALSE(open_op.request_pose(wanted, 1.0));
+}
+
+TEST(Operator, RejectsBadScripts) {
+  EXPECT_THROW(Operator(OperatorScript{}), Error);
+  OperatorScript s = faces_script();
+  s.poses[2].hold_s = 0.0;
+  EXPECT_THROW(Operator{s}, Error);
+  s = faces_script();
+  s.poses[1].up_sensor = Eigen::Vector3d::Zero();
+  EXPECT_THROW(Operator{s}, Error);
+  EXPECT_THROW(poses_from_directions({Eigen::Vector3d::Zero()}), Error);
+}
+
+TEST(Script, RandomPosesAreSeparatedAndDeterministic) {
+  const std::vector<Pose> a = random_poses(50, 9, 3.0, 1.5, 30.0, 0.5);
+  const std::vector<Pose> b = random_poses(50, 9, 3.0, 1.5, 30.0, 0.5);
+  ASSERT_EQ(a.size(), 50u);
+  const double min_cos = std::cos(30.0 * std::numbers::pi / 180.0);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].up_sensor, b[i].up_sensor);
+    EXPECT_NEAR(a[i].up_sensor.norm(), 1.0, 1e-12);
+    EXPECT_GE(a[i].hold_s, 2.5);
+    EXPECT_LE(a[i].hold_s, 3.5);
+    if (i > 0) {
+      EXPECT_LE(a[i].up_sensor.dot(a[i - 1].up_sensor), min_cos);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace accelcal::sim
