@@ -1,0 +1,31 @@
+// Next-best orientation: the direction to hold next that most reduces the predicted RMS error
+// of the corrected acceleration over all directions. One more hold in direction u adds the
+// rank-one information j j^T / s^2 (j the gradient of its norm residual, s its noise), so the
+// new covariance is C - C j j^T C / (s^2 + j^T C j) and the predicted mean squared error
+// trace(Q C) drops by j^T C Q C j / (s^2 + j^T C j): an A-optimal criterion weighted by the
+// error metric Q itself (model_params.hpp). Evaluated on a Fibonacci grid of the sphere.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "calib/model_params.hpp"
+
+namespace accelcal::calib {
+
+struct NextBestPose {
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero();  // unit, sensor frame, points up
+  double predicted_rms_mg = 0.0;                        // predicted RMS error after a hold there
+  double current_rms_mg = 0.0;                          // predicted RMS error now
+};
+
+// `n` points spread evenly over the unit sphere.
+std::vector<Eigen::Vector3d> fibonacci_sphere(int n);
+
+// theta: current estimate; free/covariance: the free parameters and their covariance;
+// mean_noise: covariance of the next hold's mean reading in normalised units (g^2).
+NextBestPose next_best_orientation(const ParamVector& theta, const std::vector<int>& free,
+                                   const Eigen::MatrixXd& covariance,
+                                   const Eigen::Matrix3d& mean_noise, int candidates);
+
+}  // namespace accelcal::calib

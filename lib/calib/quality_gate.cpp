@@ -1,0 +1,40 @@
+#include "calib/quality_gate.hpp"
+
+#include <cstdio>
+
+namespace accelcal::calib {
+
+namespace {
+std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, fmt, a, b, c);
+  return buf;
+}
+}  // namespace
+
+std::string gate_reason(const GateInputs& in, const SolverOptions& options) {
+  if (in.orientations < in.min_orientations) {
+    return "too few distinct orientations: " + std::to_string(in.orientations) + " (model '" +
+           to_string(options.model) + "' needs at least " + std::to_string(in.min_orientations) +
+           ")";
+  }
+  if (!in.converged)
+    return "the solver did not converge";
+  if (!in.covariance_ok)
+    return "the orientations do not determine every parameter (rank-deficient): hold tilted poses";
+  if (in.residual_rms_mg > options.max_residual_rms_mg) {
+    return format("residual too large: %.2f mg rms (limit %.2f mg)", in.residual_rms_mg,
+                  options.max_residual_rms_mg);
+  }
+  for (int k = 0; k < 3; ++k) {
+    const double s = in.relative_scale(k);
+    if (!(s >= options.min_scale && s <= options.max_scale)) {
+      return format("scale of axis %.0f is %.3f of nominal (allowed %.2f", k, s,
+                    options.min_scale) +
+             format(" to %.2f)", options.max_scale);
+    }
+  }
+  return {};
+}
+
+}  // namespace accelcal::calib
