@@ -20,7 +20,8 @@ struct Truth {
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
   ParamVector theta() const { return make_theta(n, b); }
   Eigen::Vector3d reading(const Eigen::Vector3d& u) const {
-    return n.triangularView<Eigen::Upper>().solve(u) + b;
+    const Eigen::Matrix3d inv = n.inverse();
+    return inv * u + b;
   }
 };
 
