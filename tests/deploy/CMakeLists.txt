@@ -45,9 +45,9 @@ add_test(NAME deploy.install_files COMMAND ${_check} files ${_expected})
 add_test(NAME deploy.sysusers COMMAND ${_check} sysusers)
 add_test(NAME deploy.security_exposure COMMAND ${_check} security ${ACCELCAL_MAX_EXPOSURE})
 set(_tests deploy.install_files deploy.sysusers deploy.security_exposure)
-# verify needs the daemon's binary (ExecStart=) in the installed tree.
+# verify needs the daemon's binary (ExecStart=): the built one stands in for the installed one.
 if(TARGET accelcald)
-  add_test(NAME deploy.systemd_verify COMMAND ${_check} verify)
+  add_test(NAME deploy.systemd_verify COMMAND ${_check} verify $<TARGET_FILE:accelcald>)
   list(APPEND _tests deploy.systemd_verify)
 endif()
 # Each test installs into its own temporary root; they share nothing and may run in parallel.

@@ -2,16 +2,23 @@
 # Installs the build into a temporary DESTDIR (`cmake --install`) and checks what landed there.
 # Usage: check-install.sh BUILD_DIR PREFIX CHECK [ARG]
 #   files PATH...      each PATH (relative to PREFIX, or absolute like /etc/...) is installed
-#   verify             `systemd-analyze verify` passes on the installed units
+#                      (a full install: every room's install rules)
+#   verify DAEMON      `systemd-analyze verify` passes on the installed units, with ExecStart=
+#                      pointing at the built DAEMON binary
 #   security MAX       `systemd-analyze security --offline=yes` rates accelcald.service <= MAX
 #   sysusers           the installed sysusers.d entry creates the user and groups in a new root
+# All but `files` install only the `deploy` component (units and entries), so they do not
+# depend on other rooms' programs being built.
 set -euo pipefail
 build=$1 prefix=$2 check=$3
 shift 3
 
 root=$(mktemp -d /tmp/accelcal-install-XXXXXX)
 trap 'rm -rf "$root"' EXIT
-DESTDIR="$root" cmake --install "$build" >"$root.log" 2>&1 || { cat "$root.log"; exit 1; }
+component=(--component deploy)
+[[ "$check" == files ]] && component=()
+DESTDIR="$root" cmake --install "$build" "${component[@]}" >"$root.log" 2>&1 ||
+  { cat "$root.log"; exit 1; }
 rm -f "$root.log"
 units="$root$prefix/lib/systemd/system"
 
@@ -25,12 +32,13 @@ case "$check" in
     exit $missing
     ;;
   verify)
-    # verify looks the ExecStart= binaries up on this machine, where they are not installed:
-    # check copies of the units whose commands point into DESTDIR instead.
+    # verify looks the ExecStart= binary up on this machine, where it is not installed: check
+    # copies of the units whose ExecStart= names the built daemon instead.
+    daemon=$1
     copies="$root/verify"
     mkdir -p "$copies"
     for unit in "$units"/accelcald.service "$units"/accelcald.socket; do
-      sed -E "s#^(Exec[A-Za-z]*=)$prefix/#\1$root$prefix/#" "$unit" >"$copies/$(basename "$unit")"
+      sed -E "s#^ExecStart=[^ ]*/accelcald #ExecStart=$daemon #" "$unit" >"$copies/$(basename "$unit")"
     done
     grep -H '^ExecStart=' "$copies/accelcald.service"
     out=$(systemd-analyze verify "$copies/accelcald.service" "$copies/accelcald.socket" 2>&1) ||
