@@ -109,6 +109,8 @@ class TableReader {
 
   std::string where() const { return fmt::format("{} [{}]", position(table_, file_), section_); }
   const toml::table& table() const { return table_; }
+  std::string_view file() const { return file_; }
+  const std::string& section() const { return section_; }
   std::string qualified(std::string_view key) const {
     return section_ == "gpio" ? std::string(key) : fmt::format("{}.{}", section_.substr(5), key);
   }
@@ -131,7 +133,9 @@ LineAddress read_address(const TableReader& reader, const std::string& default_c
     throw Error(reader.where(), fmt::format("[gpio] {}: missing (the line's offset or name)",
                                             reader.qualified("line")));
   address.line = *line;
-  address.where = reader.where();
+  address.where =
+      fmt::format("{} [{}] line = {}", position(*reader.table().get("line"), reader.file()),
+                  reader.section(), address.line);
   return address;
 }
 

@@ -9,7 +9,7 @@ endif()
 # Registers scenarios/<name>.sh as the ctest test vm.<name>. DEPENDS: build targets the
 # scenario runs inside the guest (they must exist in the build tree before ctest runs).
 function(accelcal_vm_test name)
-  cmake_parse_arguments(arg "" "TIMEOUT" "ARGS" ${ARGN})
+  cmake_parse_arguments(arg "" "TIMEOUT" "ARGS;LABELS" ${ARGN})
   if(NOT arg_TIMEOUT)
     set(arg_TIMEOUT 480)
   endif()
@@ -19,8 +19,10 @@ function(accelcal_vm_test name)
                    --name ${name} --timeout ${guest_timeout}
                    ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/${name}.sh ${arg_ARGS})
   # One VM at a time: the machine has 2 cores and each guest uses both.
-  set_tests_properties(vm.${name} PROPERTIES LABELS vm SKIP_RETURN_CODE 77
+  set_tests_properties(vm.${name} PROPERTIES LABELS "vm;${arg_LABELS}" SKIP_RETURN_CODE 77
                        TIMEOUT ${arg_TIMEOUT} RESOURCE_LOCK accelcal_qemu)
 endfunction()
 
 accelcal_vm_test(smoke)
+# Label gpio: tools/ci/gpiod2.sh runs these again in its libgpiod 2 build.
+accelcal_vm_test(gpio_lines LABELS gpio)
