@@ -53,6 +53,8 @@ StaticDetector::StaticDetector(DetectorOptions options) : options_(options) {
   require_positive(options_.floor_window_s, "floor_window_s");
   require_positive(options_.floor_recovery_s, "floor_recovery_s");
   require_positive(options_.max_gap_s, "max_gap_s");
+  if (options_.step_max_samples < 1)
+    throw Error("detector option step_max_samples", "must be at least 1");
   if (options_.min_block_samples < 2)
     throw Error("detector option min_block_samples", "must be at least 2 (a variance needs two)");
   if (options_.variance_threshold)
@@ -201,8 +203,11 @@ bool StaticDetector::block_is_still(const Block& b) const {
     // The floor bounds each variance from below so a quantised, constant block cannot make any
     // step look significant.
     const Block& p = *previous_block_;
-    const double expected = std::max(var, fl) / static_cast<double>(b.moments.n) +
-                            std::max(p.variance_sum(), fl) / static_cast<double>(p.moments.n);
+    const auto capped = [this](std::size_t n) {
+      return static_cast<double>(std::min(n, options_.step_max_samples));
+    };
+    const double expected = std::max(var, fl) / capped(b.moments.n) +
+                            std::max(p.variance_sum(), fl) / capped(p.moments.n);
     const double step = (b.moments.mean - p.moments.mean).squaredNorm();
     if (step > options_.step_factor * expected)
       return false;

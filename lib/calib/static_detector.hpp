@@ -34,8 +34,12 @@ struct DetectorOptions {
   double edge_trim_s = 0.2;       // dropped at each end of a hold (rounded up to whole blocks)
   double threshold_factor = 4.0;  // block variance / noise floor above which the block moves
   double step_factor = 8.0;       // mean step between blocks / its noise-predicted size (chi2(3)/3)
-  double drift_factor = 4.0;      // |block mean - hold mean|^2 / noise floor
-  double floor_window_s = 1.0;    // length over which block variances are averaged for the floor
+  // The step test counts a block as at most this many samples. At high rates block means are so
+  // precise that a hand's slow wobble (~1 deg/s) would look like motion; the cap keeps the test
+  // as sensitive at 1 kHz as at ~100 Hz.
+  std::size_t step_max_samples = 25;
+  double drift_factor = 4.0;        // |block mean - hold mean|^2 / noise floor
+  double floor_window_s = 1.0;      // length over which block variances are averaged for the floor
   double floor_recovery_s = 120.0;  // time for the floor to double when nothing quieter comes
   double max_gap_s = 0.5;           // a larger gap between time stamps ends the hold
   // A configured threshold instead of the estimate: block variance (sum of the three axes,

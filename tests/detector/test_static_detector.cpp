@@ -4,10 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <numbers>
 #include <vector>
 
 #include "accelcal/error.hpp"
@@ -101,6 +103,51 @@ TEST(StaticDetector, HandTremorStillCountsAsStatic) {
   const std::vector<Segment> segments = detect(s.samples);
   EXPECT_EQ(segments.size(), s.truth.size());
   expect_matches_truth(segments, s.truth, {});
+}
+
+TEST(StaticDetector, HandWobbleAtOneKilohertzStillCountsAsStatic) {
+  // At 1 kHz block means are ten times more precise than at 100 Hz: the step test must not
+  // mistake a hand's slow wobble (0.3 deg, ~1 deg/s) for motion.
+  sim::OperatorScript script = random_script(17, 15);
+  script.motion = sim::MotionOptions::hand_held();
+  script.motion.wobble_deg = 0.3;
+  sim::SamplingOptions rate;
+  rate.rate_hz = 1000.0;
+  sim::SimulatedAccelerometer acc(sim::Operator(script),
+                                  sim::SensorModel(sim::random_mpu6050_error(17)), rate);
+  const std::vector<Sample> samples = acc.generate_all();
+  const std::vector<sim::StillInterval> truth = acc.op().still_intervals();
+  const std::vector<Segment> segments = detect(samples);
+  EXPECT_EQ(segments.size(), truth.size());
+  expect_matches_truth(segments, truth, {});
+}
+
+TEST(StaticDetector, SlowTurnsAdmitOnlyNegligibleMotion) {
+  // A 5 s turn settles so gently that its last moments look still; what gets in must be
+  // within a fraction of a degree of the pose and leave |a| unbiased.
+  sim::OperatorScript script = random_script(19, 15);
+  for (sim::Pose& p : script.poses)
+    p.turn_s = 5.0;
+  script.motion.turn_peak_g = 0.02;
+  sim::SimulatedAccelerometer acc(sim::Operator(script),
+                                  sim::SensorModel(sim::random_mpu6050_error(19)));
+  const std::vector<Sample> samples = acc.generate_all();
+  const std::vector<Segment> segments = detect(samples);
+  EXPECT_EQ(segments.size(), script.poses.size());
+  for (const Segment& seg : segments) {
+    // The hold this segment belongs to: the one containing its middle.
+    const double mid = 0.5 * (seg.start_t_s + seg.end_t_s);
+    const auto hold = std::find_if(
+        acc.op().holds().begin(), acc.op().holds().end(),
+        [mid](const sim::HoldTruth& h) { return mid >= h.start_t_s && mid <= h.end_t_s; });
+    ASSERT_NE(hold, acc.op().holds().end());
+    for (const double t : {seg.start_t_s, seg.end_t_s}) {
+      const double cos_off = acc.op().nominal_up(t).dot(hold->up_sensor);
+      EXPECT_GT(cos_off, std::cos(1.0 * std::numbers::pi / 180.0)) << "at " << t;
+    }
+    const double norm_g = acc.truth().apply(seg.mean).norm() / acc.truth().gravity_mps2;
+    EXPECT_NEAR(norm_g, 1.0, 0.001);
+  }
 }
 
 TEST(StaticDetector, SplitsAHoldAtAJolt) {
