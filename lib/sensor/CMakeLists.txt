@@ -7,5 +7,5 @@ add_library(accelcal_sensor STATIC ${ACCELCAL_SENSOR_SOURCES})
 add_library(accelcal::sensor ALIAS accelcal_sensor)
 target_include_directories(accelcal_sensor PUBLIC ${PROJECT_SOURCE_DIR}/lib)
 # accelcal_sim is added after this folder; CMake resolves the name when it generates.
-target_link_libraries(accelcal_sensor PUBLIC accelcal::core accelcal_sim PRIVATE accelcal_warnings)
+target_link_libraries(accelcal_sensor PUBLIC accelcal::core accelcal_sim PRIVATE fmt::fmt accelcal_warnings)
 set_target_properties(accelcal_sensor PROPERTIES POSITION_INDEPENDENT_CODE ON)

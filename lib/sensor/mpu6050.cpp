@@ -436,7 +436,7 @@ PollStatus Mpu6050::read_fifo(std::vector<RawSample>& out, std::int64_t now_ns) 
     for (std::size_t i = 0; i < n; ++i, ++emitted) {
       // The newest frame was sampled within one period before now; older ones a period apart.
       const auto age = static_cast<std::int64_t>(frames - 1 - emitted);
-      emit(out, block.data() + i * frame_bytes_, now_ns - age * period_ns_);
+      emit(out, block.data() + i * frame_bytes_, now_ns - age * period_ns_ - period_ns_ / 2);
     }
   }
   return PollStatus::kSamples;
@@ -458,15 +458,28 @@ PollStatus Mpu6050::read_registers(std::vector<RawSample>& out, std::int64_t now
       next_seq_ += lost;
     }
   }
-  emit(out, burst.data() + 1, now_ns);
+  emit(out, burst.data() + 1, now_ns - period_ns_ / 2);  // data-ready came within a period
   return PollStatus::kSamples;
 }
 
-void Mpu6050::emit(std::vector<RawSample>& out, const std::uint8_t* frame, std::int64_t t_ns) {
+std::int64_t Mpu6050::timestamp(std::int64_t estimate_ns) const {
+  if (!last_sample_ns_)
+    return estimate_ns;
+  // The estimate is only good to half a period (when in the last period the chip sampled is
+  // unknown); one period after the previous sample is exact but drifts with the chip's clock.
+  // Follow the continuation and pull it towards the estimates slowly; re-synchronise after a gap.
+  const std::int64_t continued = *last_sample_ns_ + period_ns_;
+  const std::int64_t error = estimate_ns - continued;
+  if (error > period_ns_ || error < -period_ns_)
+    return std::max(estimate_ns, *last_sample_ns_ + 1);
+  return continued + error / 16;
+}
+
+void Mpu6050::emit(std::vector<RawSample>& out, const std::uint8_t* frame,
+                   std::int64_t estimate_ns) {
   RawSample s;
   s.seq = next_seq_++;
-  // Strictly increasing even when poll latency jitters.
-  s.t_ns = last_sample_ns_ ? std::max(t_ns, *last_sample_ns_ + 1) : t_ns;
+  s.t_ns = timestamp(estimate_ns);
   bool changed = false;
   for (std::size_t axis = 0; axis < 3; ++axis) {
     s.accel_counts[axis] = be16(frame + 2 * axis);

@@ -137,7 +137,8 @@ class Mpu6050 {
   bool check_next_register();
   bool reset_fifo();
   void lose_samples_since_last(std::int64_t now_ns);
-  void emit(std::vector<RawSample>& out, const std::uint8_t* frame, std::int64_t t_ns);
+  void emit(std::vector<RawSample>& out, const std::uint8_t* frame, std::int64_t estimate_ns);
+  std::int64_t timestamp(std::int64_t estimate_ns) const;
   PollStatus transfer_failed(std::int64_t now_ns);
   int record(int err, std::uint8_t reg, const char* action);
   int read_byte(std::uint8_t reg, std::uint8_t& value);

@@ -1,5 +1,6 @@
 #include "sensor/sim_physics.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
 #include <utility>

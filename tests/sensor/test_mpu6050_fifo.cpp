@@ -31,14 +31,13 @@ TEST(Mpu6050Fifo, SustainsOneKilohertzWithoutLoss) {
     EXPECT_EQ(c.resets, 1u);
     EXPECT_EQ(rig.chip.stats().fifo_overflows, 0u);
     EXPECT_EQ(rig.samples.front().has_gyro, gyro);
-    // Time stamps strictly increase and sit one period apart within a drain.
-    std::size_t one_period_steps = 0;
+    // Time stamps strictly increase and sit one period apart (within 10 %).
+    const std::int64_t period = rig.driver.sample_period_ns();
     for (std::size_t i = 1; i < rig.samples.size(); ++i) {
       const std::int64_t dt = rig.samples[i].t_ns - rig.samples[i - 1].t_ns;
-      ASSERT_GT(dt, 0);
-      one_period_steps += dt == rig.driver.sample_period_ns() ? 1 : 0;
+      ASSERT_GT(dt, period * 9 / 10) << i;
+      ASSERT_LT(dt, period * 11 / 10) << i;
     }
-    EXPECT_GT(one_period_steps, rig.samples.size() * 9 / 10);
   }
 }
 
@@ -74,7 +73,7 @@ TEST(Mpu6050Fifo, OverflowIsDetectedCountedAndRecovered) {
 }
 
 TEST(Mpu6050Fifo, SamplesCarryThePhysicsAtTheirTime) {
-  // A ramp on x: each sample's value matches its own time stamp to within a period of ramp.
+  // A ramp on x: each sample's value matches its own time stamp to within one period.
   auto ramp = [](std::int64_t t_ns) {
     PhysicsSample s;
     s.accel_g = {static_cast<double>(t_ns % (10 * kS)) * 1e-10, 0.0, 1.0};  // 0.1 g/s
@@ -86,9 +85,9 @@ TEST(Mpu6050Fifo, SamplesCarryThePhysicsAtTheirTime) {
   ASSERT_GT(rig.samples.size(), 900u);
   for (const auto& s : rig.samples) {
     const double expected = static_cast<double>(s.t_ns % (10 * kS)) * 1e-10;
-    // Time stamps lag the chip's sample time by less than one poll interval.
+    // The time stamp is within one sample period of the chip's own sample time.
     EXPECT_NEAR(accel_g(s, 0), expected,
-                1e-10 * static_cast<double>(rig.driver.poll_interval_ns()) + 1e-4);
+                1e-10 * static_cast<double>(rig.driver.sample_period_ns()) + 1e-4);
   }
 }
 
