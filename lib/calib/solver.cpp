@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <numbers>
 #include <optional>
 #include <string>
 
@@ -139,6 +140,23 @@ Pass run_pass(ParamVector& theta, const std::vector<Hold>& holds, const std::vec
   so.minimizer_progress_to_stdout = false;
   ceres::Solve(so, pass.problem.get(), &pass.summary);
   return pass;
+}
+
+// Distinct orientations among the active holds: greedy clustering of corrected directions.
+std::size_t count_distinct(const ParamVector& theta, const std::vector<Hold>& holds,
+                           double angle_deg) {
+  const double cos_limit = std::cos(angle_deg * std::numbers::pi / 180.0);
+  std::vector<Eigen::Vector3d> centres;
+  for (const auto& h : holds) {
+    if (!h.active)
+      continue;
+    const Eigen::Vector3d u = (n_matrix(theta) * (h.q - beta_vector(theta))).normalized();
+    const bool known = std::any_of(centres.begin(), centres.end(),
+                                   [&](const Eigen::Vector3d& c) { return c.dot(u) >= cos_limit; });
+    if (!known)
+      centres.push_back(u);
+  }
+  return centres.size();
 }
 
 }  // namespace
@@ -438,14 +456,14 @@ SolveResult solve(const std::vector<Orientation>& orientations, const SolverOpti
   }
   cal.quality.converged = converged;
   cal.quality.iterations = iterations;
-  cal.quality.orientations = active;
+  cal.quality.orientations = count_distinct(theta, holds, o.distinct_angle_deg);
   cal.quality.residual_rms_mg = std::sqrt(ss / static_cast<double>(active));
   cal.quality.residual_max_mg = worst_mg;
   cal.quality.predicted_rms_error_mg = predicted_rms_error_mg(theta, free, cov);
 
   gate.converged = converged;
   gate.covariance_ok = cov_ok;
-  gate.orientations = active;
+  gate.orientations = cal.quality.orientations;
   gate.residual_rms_mg = cal.quality.residual_rms_mg;
   gate.relative_scale = n_matrix(theta).diagonal();
   result.reason = gate_reason(gate, o);

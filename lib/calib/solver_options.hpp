@@ -45,6 +45,10 @@ struct SolverOptions {
   double min_scale = 0.8;  // each diagonal of M relative to the nominal sensitivity
   double max_scale = 1.2;
 
+  // Holds whose corrected directions lie within this angle count as one distinct orientation
+  // for the gate (revisits, or holds passed one per segment, still each give a residual).
+  double distinct_angle_deg = 10.0;
+
   int max_iterations = 100;
   // Next-best orientation: candidate directions evaluated (a Fibonacci grid on the sphere).
   int next_best_candidates = 400;
