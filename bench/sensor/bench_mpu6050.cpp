@@ -71,7 +71,9 @@ class CannedFifoBus final : public I2cBus {
     return 0;
   }
   int write_byte(std::uint8_t, std::uint8_t reg, std::uint8_t value) noexcept override {
-    regs_[reg] = static_cast<std::uint8_t>(value & ~mr::pwr_mgmt_1::DEVICE_RESET);
+    regs_[reg] = value;
+    if (reg == mr::PWR_MGMT_1)  // the reset bits clear themselves
+      regs_[reg] = static_cast<std::uint8_t>(value & ~mr::pwr_mgmt_1::DEVICE_RESET);
     if (reg == mr::USER_CTRL)
       regs_[reg] = static_cast<std::uint8_t>(value & ~mr::user_ctrl::FIFO_RESET);
     return 0;
