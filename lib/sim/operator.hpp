@@ -76,7 +76,7 @@ class Operator {
   OperatorScript script_;
   std::vector<HoldTruth> holds_;
   std::vector<Plan> plan_;
-  // Tremor: three sinusoids per axis (frequency Hz, phase rad, relative amplitude).
+  // Tremor: three sinusoids per axis (frequency Hz, phase rad).
   std::array<std::array<double, 3>, 3> tremor_freq_hz_{};
   std::array<std::array<double, 3>, 3> tremor_phase_{};
   Eigen::Vector3d wobble_axis_ = Eigen::Vector3d::UnitX();

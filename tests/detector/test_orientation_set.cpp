@@ -6,6 +6,8 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <numbers>
 
 #include "accelcal/error.hpp"
@@ -143,6 +145,41 @@ TEST(OrientationSet, GivenCentreAndReclustering) {
   set.set_centre(c);
   EXPECT_EQ(set.size(), 3u);
   EXPECT_LT((set.direction(1) - Eigen::Vector3d::UnitX()).norm(), 1e-12);
+}
+
+// The xsens recording in raw offset-binary counts, with no centre given: its README counts
+// "about 14 distinct directions" among its 38 holds.
+TEST(OrientationSet, XsensRecordingHasAboutFourteenOrientations) {
+  const std::filesystem::path path =
+      std::filesystem::path(ACCELCAL_SHARED_DATA_DIR) / "xsens" / "xsens_acc.mat";
+  if (!std::filesystem::exists(path))
+    GTEST_SKIP() << path << " absent";
+  std::ifstream in(path);
+  StaticDetector detector;
+  OrientationSetOptions o;
+  o.centre_mode = CentreMode::kAuto;
+  OrientationSet set(o);
+  double t = 0, x = 0, y = 0, z = 0;
+  while (in >> t >> x >> y >> z) {
+    Sample s;
+    s.t_s = t;
+    s.v = {x, y, z};
+    if (auto seg = detector.push(s))
+      set.add(*seg);
+  }
+  if (auto seg = detector.flush())
+    set.add(*seg);
+  EXPECT_GE(set.size(), 12u);
+  EXPECT_LE(set.size(), 16u);
+  // Every orientation lies on the sphere around the estimated centre (|g| is ~4060 counts).
+  ASSERT_TRUE(set.centre().has_value());
+  double r_min = 1e300, r_max = 0.0;
+  for (const Orientation& orientation : set.orientations()) {
+    const double r = (orientation.mean - *set.centre()).norm();
+    r_min = std::min(r_min, r);
+    r_max = std::max(r_max, r);
+  }
+  EXPECT_LT(r_max / r_min, 1.05);
 }
 
 }  // namespace
