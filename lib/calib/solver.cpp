@@ -25,7 +25,6 @@ namespace {
 
 constexpr double kMpu6050CountsPerG = 16384.0;  // +-2 g full scale, datasheet
 constexpr double kMinResidualSigma = 1e-6;      // g: guards a hold with zero variance
-constexpr double kMedianChiSquare1 = 0.454936;  // median of chi^2 with one degree of freedom
 
 struct Hold {
   std::size_t input_index = 0;
@@ -330,10 +329,12 @@ SolveResult solve(const std::vector<Orientation>& orientations, const SolverOpti
       studentised[i] = residual[i] / (sigma[i] * std::sqrt((1.0 - h[i]) * s2));
       t2.push_back(e2);
     }
+    // Excess scatter: only when the residuals exceed their noise significantly (RSS / dof more
+    // than three of its standard deviations above 1), so clean data keep their own noise.
     if (dof < 3.0 || t2.empty())
       return 1.0;
-    std::nth_element(t2.begin(), t2.begin() + static_cast<std::ptrdiff_t>(t2.size() / 2), t2.end());
-    return std::sqrt(std::max(1.0, t2[t2.size() / 2] / kMedianChiSquare1));
+    const double reduced = rss / dof;
+    return reduced > 1.0 + 3.0 * std::sqrt(2.0 / dof) ? std::sqrt(reduced) : 1.0;
   };
   auto solve_with = [&](double scale, Loss loss) {
     for (std::size_t i = 0; i < holds.size(); ++i)

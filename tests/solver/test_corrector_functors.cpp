@@ -1,0 +1,91 @@
+// The fast Corrector agrees with Calibration::apply; the cost functor's residual and Jacobian
+// agree with the closed forms the covariance and next-best search use.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "calib/corrector.hpp"
+#include "calib/cost_functors.hpp"
+#include "calib/ellipsoid_fit.hpp"
+#include "sim_holds.hpp"
+
+namespace accelcal::calib {
+namespace {
+
+TEST(Corrector, MatchesCalibrationApply) {
+  std::mt19937_64 rng(41);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Calibration c;
+  c.matrix << 9.9, 0.1, -0.2, 0.0, 9.7, 0.05, 0.0, 0.0, 9.8;
+  c.bias = Eigen::Vector3d(0.03, -0.04, 0.08);
+  const Corrector corr(c);
+  std::vector<Eigen::Vector3d> in(100), out(100);
+  std::vector<double> inter(300);
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    in[i] = Eigen::Vector3d(u(rng), u(rng), u(rng));
+    for (int a = 0; a < 3; ++a)
+      inter[3 * i + static_cast<std::size_t>(a)] = in[i](a);
+  }
+  corr.apply(in, out);
+  corr.apply_interleaved(inter.data(), inter.data(), in.size());  // in place
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    const Eigen::Vector3d expected = c.apply(in[i]);
+    EXPECT_LT((out[i] - expected).norm(), 1e-12);
+    EXPECT_LT((corr.apply(in[i]) - expected).norm(), 1e-12);
+    EXPECT_LT((Eigen::Vector3d(inter[3 * i], inter[3 * i + 1], inter[3 * i + 2]) - expected).norm(),
+              1e-12);
+  }
+}
+
+TEST(NormResidualFunctor, ResidualAndJacobianMatchClosedForm) {
+  std::mt19937_64 rng(42);
+  const test::Truth t = test::random_mpu6050(rng);
+  const Eigen::Vector3d u = test::random_direction(rng);
+  const Eigen::Vector3d q = t.reading(u) * 1.001;  // slightly off the sphere
+  const double sigma = 2e-4;
+  std::unique_ptr<ceres::CostFunction> f(NormResidual::create(q, sigma));
+  ParamVector theta = t.theta();
+  const double* params[] = {theta.data()};
+  double residual = 0.0;
+  Eigen::Matrix<double, 1, kNumParams, Eigen::RowMajor> jac;
+  double* jacs[] = {jac.data()};
+  ASSERT_TRUE(f->Evaluate(params, &residual, jacs));
+  const Eigen::Vector3d a = t.n * (q - t.b);
+  EXPECT_NEAR(residual, (a.norm() - 1.0) / sigma, 1e-9);
+  const ParamVector grad = norm_residual_gradient(theta, a.normalized());
+  // The closed form takes q - beta = N^-1 u; here q is off the sphere by 0.1 %.
+  for (int j = 0; j < kNumParams; ++j)
+    EXPECT_NEAR(jac(j) * sigma, grad(j) * (j < kBetaIndex ? a.norm() : 1.0), 1e-9) << j;
+}
+
+TEST(EllipsoidFit, RecoversGeneralAxisAlignedAndSphere) {
+  std::mt19937_64 rng(43);
+  const test::Truth t = test::random_mpu6050(rng);
+  const double scale = 4000.0;
+  const Eigen::Vector3d centre(32768.0, 32000.0, 33000.0);
+  std::vector<Eigen::Vector3d> pts;
+  for (int i = 0; i < 12; ++i)
+    pts.push_back(t.reading(test::random_direction(rng)) * scale + centre);
+  const auto fit = fit_ellipsoid(pts);
+  ASSERT_TRUE(fit);
+  EXPECT_EQ(fit->kind, EllipsoidKind::kGeneral);
+  EXPECT_LT((fit->matrix * scale - t.n).cwiseAbs().maxCoeff(), 1e-8);
+  EXPECT_LT((fit->center - (t.b * scale + centre)).cwiseAbs().maxCoeff(), 1e-6);
+
+  pts.resize(7);
+  const auto aligned = fit_ellipsoid(pts);
+  ASSERT_TRUE(aligned);
+  EXPECT_EQ(aligned->kind, EllipsoidKind::kAxisAligned);
+  EXPECT_NEAR(aligned->matrix(0, 1), 0.0, 1e-15);
+  pts.resize(4);
+  const auto sphere = fit_ellipsoid(pts);
+  ASSERT_TRUE(sphere);
+  EXPECT_EQ(sphere->kind, EllipsoidKind::kSphere);
+  EXPECT_NEAR(sphere->matrix(0, 0) * scale, 1.0, 0.1);
+  pts.resize(3);
+  EXPECT_FALSE(fit_ellipsoid(pts));
+  EXPECT_FALSE(fit_ellipsoid(std::vector<Eigen::Vector3d>(10, centre)));  // constant data
+}
+
+}  // namespace
+}  // namespace accelcal::calib
