@@ -6,6 +6,11 @@ if(NOT ACCELCAL_VM_TESTS)
   return()
 endif()
 
+# The feeder needs the sensor, simulator and file-format libraries.
+if(TARGET accelcal_sensor AND TARGET accelcal_sim AND TARGET accelcal_io)
+  add_subdirectory(feeder)
+endif()
+
 # Registers scenarios/<name>.sh as the ctest test vm.<name>. DEPENDS: build targets the
 # scenario runs inside the guest (they must exist in the build tree before ctest runs).
 function(accelcal_vm_test name)
@@ -24,5 +29,8 @@ function(accelcal_vm_test name)
 endfunction()
 
 accelcal_vm_test(smoke)
+if(TARGET accelcal_vm_feeder AND TARGET accelcal)
+  accelcal_vm_test(sensor_stub)
+endif()
 # Label gpio: tools/ci/gpiod2.sh runs these again in its libgpiod 2 build.
 accelcal_vm_test(gpio_lines LABELS gpio)
