@@ -13,16 +13,18 @@ set(CPACK_PACKAGE_VENDOR accelcal)
 set(CPACK_PACKAGE_CONTACT "accelcal maintainers <accelcal@localhost>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Field calibration of MPU6050 accelerometers (daemon and tools)")
 set(CPACK_PACKAGE_DESCRIPTION
-    "accelcald reads an MPU6050 over I2C, calibrates it in the field while the operator turns\n"
-    "it through static poses (scale, cross-axis and offset, solved with Ceres), and serves\n"
-    "corrected acceleration to local programs on a Unix socket. accelctl is its client;\n"
-    "accelcal calibrates recorded data offline.")
-string(REPLACE ";" "" CPACK_PACKAGE_DESCRIPTION "${CPACK_PACKAGE_DESCRIPTION}")
+    "accelcald reads an MPU6050 over I2C, calibrates it in the field while the operator turns \
+it through static poses (scale, cross-axis and offset, solved with Ceres), and serves \
+corrected acceleration to local programs on a Unix socket. accelctl is its client, accelcal \
+calibrates recorded data offline.")
 set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
 set(CPACK_PACKAGING_INSTALL_PREFIX ${CMAKE_INSTALL_PREFIX})
-if(NOT CMAKE_INSTALL_PREFIX STREQUAL "/usr")
-  message(STATUS "packaging: CMAKE_INSTALL_PREFIX is ${CMAKE_INSTALL_PREFIX}; configure with "
-                 "-DCMAKE_INSTALL_PREFIX=/usr for a Debian package")
+# As Debian's own CMake packages are configured (dh_auto_configure): everything under /usr but
+# the configuration, which goes to /etc (a relative CMAKE_INSTALL_SYSCONFDIR would be /usr/etc).
+if(NOT CMAKE_INSTALL_PREFIX STREQUAL "/usr" OR NOT CMAKE_INSTALL_SYSCONFDIR STREQUAL "/etc")
+  message(STATUS "packaging: for a Debian package configure with -DCMAKE_INSTALL_PREFIX=/usr "
+                 "-DCMAKE_INSTALL_SYSCONFDIR=/etc (now ${CMAKE_INSTALL_PREFIX}, "
+                 "${CMAKE_INSTALL_SYSCONFDIR})")
 endif()
 
 # Debian's name for the target architecture.

@@ -49,6 +49,14 @@ set(_tests deploy.install_files deploy.sysusers deploy.security_exposure)
 if(TARGET accelcald)
   add_test(NAME deploy.systemd_verify COMMAND ${_check} verify $<TARGET_FILE:accelcald>)
   list(APPEND _tests deploy.systemd_verify)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/config/accelcald.toml)
+    get_property(_socket GLOBAL PROPERTY ACCELCAL_SOCKET_PATH)
+    get_property(_state GLOBAL PROPERTY ACCELCAL_STATE_DIR)
+    add_test(NAME deploy.paths_match_daemon
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check-paths.sh $<TARGET_FILE:accelcald>
+                     ${PROJECT_SOURCE_DIR}/config/accelcald.toml ${_socket} ${_state})
+    list(APPEND _tests deploy.paths_match_daemon)
+  endif()
 endif()
 # Each test installs into its own temporary root; they share nothing and may run in parallel.
 set_tests_properties(${_tests} PROPERTIES LABELS "integration;deploy" TIMEOUT 120)

@@ -103,7 +103,8 @@ if [[ ! -f "$stamp" ]] || ! installed g++-aarch64-linux-gnu; then
   mkdir -p "$extra" "$build/arm64-debs"
   if ((${#to_extract[@]})); then
     log "not co-installable with the host's, unpacking into $extra: ${to_extract[*]}"
-    (cd "$build/arm64-debs" && apt-get download -qq "${to_extract[@]/%/:arm64}")
+    (cd "$build/arm64-debs" &&
+       apt-get download -qq -o APT::Sandbox::User=root "${to_extract[@]/%/:arm64}")
     for deb in "$build"/arm64-debs/*.deb; do
       dpkg-deb -x "$deb" "$extra"
       # Their shlibs tell the .deb's Depends which package provides each library.
@@ -125,6 +126,7 @@ launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" \
   -DCMAKE_TOOLCHAIN_FILE="$here/cmake/toolchain-aarch64.cmake" \
+  -DCMAKE_INSTALL_PREFIX=/usr -DCMAKE_INSTALL_SYSCONFDIR=/etc \
   -DCMAKE_PREFIX_PATH="$extra/usr" \
   -DCMAKE_INCLUDE_PATH="$extra/usr/include" \
   -DCMAKE_EXE_LINKER_FLAGS="-Wl,-rpath-link,$libdir" \
