@@ -1,14 +1,37 @@
-# Each sub-folder with a CMakeLists.txt is one room; they are added in dependency order where listed.
-set(_ordered core calib sensor sim io protocol)
+# accelcald: the daemon. Its own code is daemon/*.cpp (built as a library so the tests and
+# benchmarks can link the pieces); deploy's systemd_*.cpp are picked up by the same glob.
+# daemon/gpio (engineer "gpio") is added first; gpio_link.cpp wires it in when it builds.
 file(GLOB _children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 list(SORT _children)
-set(_rooms "")
-foreach(room IN LISTS _ordered _children)
-  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${room} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${room}/CMakeLists.txt)
-    list(APPEND _rooms ${room})
+foreach(child IN LISTS _children)
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${child} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt)
+    add_subdirectory(${child})
   endif()
 endforeach()
-list(REMOVE_DUPLICATES _rooms)
-foreach(room IN LISTS _rooms)
-  add_subdirectory(${room})
+
+file(GLOB ACCELCALD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(REMOVE_ITEM ACCELCALD_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+add_library(accelcald_core STATIC ${ACCELCALD_SOURCES})
+target_include_directories(accelcald_core PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/lib)
+target_compile_definitions(accelcald_core PUBLIC ACCELCAL_VERSION="${PROJECT_VERSION}")
+target_link_libraries(accelcald_core
+  PUBLIC accelcal::protocol accelcal::core PkgConfig::TOMLPP spdlog::spdlog fmt::fmt
+  PRIVATE accelcal_warnings)
+foreach(lib accelcal_calib accelcal_sensor accelcal_sim accelcal_io)
+  if(TARGET ${lib})
+    target_link_libraries(accelcald_core PUBLIC ${lib})
+  endif()
 endforeach()
+if(TARGET PkgConfig::SYSTEMD)
+  target_link_libraries(accelcald_core PUBLIC PkgConfig::SYSTEMD)
+  target_compile_definitions(accelcald_core PUBLIC ACCELCALD_HAVE_SYSTEMD=1)
+endif()
+
+if(TARGET accelcal_gpio)
+  target_link_libraries(accelcald_core PUBLIC accelcal_gpio)
+  target_compile_definitions(accelcald_core PRIVATE ACCELCALD_HAVE_GPIO=1)
+endif()
+
+add_executable(accelcald main.cpp)
+target_link_libraries(accelcald PRIVATE accelcald_core CLI11::CLI11 accelcal_warnings)
+install(TARGETS accelcald RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})

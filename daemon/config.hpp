@@ -1,0 +1,108 @@
+// accelcald's configuration: every key of config/accelcald.toml (which documents them and
+// their defaults) as one struct per TOML table. Loading reports a bad file, key or value as
+// "file:line:col: what is wrong" through accelcal::Error.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace toml {
+inline namespace v3 {
+class table;
+}
+}  // namespace toml
+
+namespace accelcal::daemon {
+
+struct SensorConfig {
+  std::string kind = "mpu6050";  // "mpu6050" (i2c-dev) or "sim" (register-level simulated chip)
+  std::string bus = "/dev/i2c-1";
+  int address = 0x68;
+  int range_g = 2;         // 2, 4, 8, 16
+  int dlpf_hz = 0;         // low-pass bandwidth 184, 94, 44, 21, 10, 5; 0: the widest below rate/2
+  double rate_hz = 100.0;  // output data rate (timer period)
+  bool fifo = true;        // read through the chip's FIFO (false: the data registers)
+  double poll_hz = 0.0;    // how often the driver is polled; 0: the driver's choice
+};
+
+// A fault the simulated chip injects (tests): the chip stops answering at `at_s` (simulated
+// seconds since start) for `duration_s`, then comes back with its registers reset.
+struct SimFault {
+  std::string kind = "disconnect";  // "disconnect"
+  double at_s = 0.0;
+  double duration_s = 1.0;
+};
+
+struct SimConfig {
+  std::string truth;  // calibration JSON of the true error; empty: random MPU6050-like error
+  std::uint64_t seed = 1;
+  double noise_g = 0.0035;
+  // What the simulated operator does: "guided" (follows the daemon's next-best orientation),
+  // "faces" (the six faces), "random" (random poses), "still" (lies flat, never moves).
+  std::string operator_mode = "guided";
+  int poses = 9;  // for "random"; for "guided" the number of poses before it stops turning
+  double hold_s = 3.0;
+  double turn_s = 1.5;
+  bool hand_held = false;  // tremor and wobble instead of a table
+  // Simulated seconds per real second: > 1 runs the operator and the sample clock faster
+  // (tests); 1 keeps the real clock.
+  double time_scale = 1.0;
+  std::vector<SimFault> faults;
+};
+
+struct CalibrationConfig {
+  std::string model = "auto";  // auto, full, bias-scale, paper
+  int min_orientations = 3;
+  double distinct_angle_deg = 10.0;  // orientations closer than this are merged
+  double still_s = 1.0;              // still time a hold needs to count
+  double target_error_mg = 1.0;      // the session ends when the prediction reaches it; 0: never
+  int max_orientations = 24;         // the session ends when reached
+  double timeout_s = 600.0;
+  bool start_when_uncalibrated = true;  // start a session at start-up if none is stored
+  std::optional<double> gravity_mps2;   // explicit local gravity, or:
+  std::optional<double> latitude_deg;   // WGS-84 normal gravity from latitude and height
+  double height_m = 0.0;
+  std::string state_directory = "/var/lib/accelcald";
+  int history = 5;  // previous calibrations kept
+  // Quality gate (besides the solver's own): a result is stored only if it passes.
+  double max_residual_rms_mg = 20.0;
+  double max_predicted_error_mg = 10.0;
+};
+
+struct SocketConfig {
+  std::string path = "/run/accelcald/accelcald.sock";
+  unsigned mode = 0660;
+  std::string group;  // owner group of the socket; its members may calibrate. Empty: root only
+  int max_clients = 128;
+  std::size_t max_line = 4096;       // longest command accepted, bytes
+  std::size_t queue_messages = 512;  // per-client queue; samples beyond are dropped
+  std::uint64_t drop_limit = 5000;   // a client that loses this many in a row is disconnected
+};
+
+struct LoggingConfig {
+  std::string level = "info";  // trace, debug, info, warn, error
+};
+
+struct Config {
+  std::string source;  // file it was read from ("" = built-in defaults)
+  SensorConfig sensor;
+  SimConfig sim;
+  CalibrationConfig calibration;
+  SocketConfig socket;
+  LoggingConfig logging;
+  // The [gpio] table as parsed (with its source positions), for daemon/gpio to read; null
+  // when the file has none.
+  std::shared_ptr<const toml::table> gpio;
+
+  // The local gravity the calibration uses (explicit, from latitude, or standard).
+  double gravity() const;
+};
+
+// Reads `path` (empty: defaults only) and applies `overrides` ("section.key=value", value in
+// TOML syntax; bare words are taken as strings). Throws accelcal::Error "file:line:col: ...".
+Config load_config(const std::string& path, const std::vector<std::string>& overrides = {});
+
+}  // namespace accelcal::daemon

@@ -1,0 +1,313 @@
+#include "daemon/daemon.hpp"
+
+#include <fmt/format.h>
+#include <signal.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <ctime>
+
+#include "accelcal/error.hpp"
+#include "accelcal/gravity.hpp"
+#include "daemon/systemd_notify.hpp"
+#include "io/calibration_json.hpp"
+#include "sensor/clock.hpp"
+
+namespace accelcal::daemon {
+
+namespace {
+
+std::int64_t realtime_minus_monotonic_ns() {
+  timespec real{}, mono{};
+  ::clock_gettime(CLOCK_REALTIME, &real);
+  ::clock_gettime(CLOCK_MONOTONIC, &mono);
+  return (static_cast<std::int64_t>(real.tv_sec) - mono.tv_sec) * 1'000'000'000 +
+         (real.tv_nsec - mono.tv_nsec);
+}
+
+// Nominal g -> m/s^2 when there is no calibration: the reading scaled, "calibrated": false.
+constexpr double kNominalScale = kStandardGravity;
+
+}  // namespace
+
+Daemon::Daemon(Config config, DaemonOptions options)
+    : config_(std::move(config)),
+      options_(std::move(options)),
+      signals_({SIGTERM, SIGINT, SIGHUP}) {
+  ::signal(SIGPIPE, SIG_IGN);
+  loop_.add_fd(signals_.fd(), EPOLLIN, [this](std::uint32_t) { on_signal(); });
+
+  store_.emplace(config_.calibration.state_directory,
+                 static_cast<std::size_t>(config_.calibration.history));
+
+  SessionHooks hooks;
+  hooks.progress = [this](const protocol::CalProgress& p) {
+    if (server_)
+      server_->broadcast(p);
+  };
+  hooks.result = [this](const protocol::CalResult& r) {
+    if (server_)
+      server_->broadcast(r);
+    broadcast_status(r.reason);
+  };
+  hooks.state_changed = [this](SessionState) {
+    broadcast_status(std::nullopt);
+    systemd::notify_status(state_summary());
+  };
+  hooks.started = [this] {
+    if (sensor_ && sensor_->simulated())
+      sensor_->simulated()->session_started();
+  };
+  hooks.ended = [this] {
+    if (sensor_ && sensor_->simulated())
+      sensor_->simulated()->session_ended();
+  };
+  hooks.guidance = [this](const Eigen::Vector3d& up, std::size_t n) {
+    if (sensor_ && sensor_->simulated())
+      sensor_->simulated()->guidance(up, n);
+  };
+  hooks.store = [this](const Calibration& cal) { return store(cal); };
+  session_ =
+      std::make_unique<Session>(loop_, config_.calibration, config_.gravity(), std::move(hooks));
+
+  load_stored_calibration();
+
+  std::optional<int> inherited = systemd::take_listening_socket();
+  server_ = std::make_unique<Server>(
+      loop_, config_.socket, ACCELCAL_VERSION,
+      [this](ClientId id, const protocol::Command& c) { on_command(id, c); }, inherited);
+  spdlog::info("listening on {}{}", inherited ? "the socket from systemd" : config_.socket.path,
+               config_.socket.group.empty() ? "" : " (group " + config_.socket.group + ")");
+
+  sensor_ = std::make_unique<SensorInput>(
+      loop_, config_, [this](const sensor::RawSample& raw, std::int64_t t) { on_sample(raw, t); },
+      [this](SensorHealth h, const std::string& m) { on_sensor_health(h, m); });
+  session_->set_sensor_identity(sensor_->identity());
+  spdlog::info("sensor: {}", sensor_->describe());
+
+  gpio_ = make_gpio_link(loop_, config_, *session_, *sensor_,
+                         [this](const std::string& m) { report(m); });
+
+  if (const auto interval = systemd::watchdog_ping_interval()) {
+    loop_.add_fd(watchdog_timer_.fd(), EPOLLIN, [this](std::uint32_t) {
+      watchdog_timer_.consume();
+      systemd::notify_watchdog();  // from the loop itself: proves the loop turns
+    });
+    watchdog_timer_.arm(*interval, *interval);
+  }
+
+  if (!calibration_ && config_.calibration.start_when_uncalibrated)
+    session_->request(ControlAction::kStart, "start-up (no stored calibration)");
+}
+
+Daemon::~Daemon() {
+  gpio_.reset();
+  sensor_.reset();
+  server_.reset();
+  session_.reset();
+  loop_.remove_fd(signals_.fd());
+  if (loop_.watches(watchdog_timer_.fd()))
+    loop_.remove_fd(watchdog_timer_.fd());
+}
+
+int Daemon::run() {
+  systemd::notify_ready(state_summary());
+  loop_.run();
+  systemd::notify_stopping();
+  spdlog::info("stopping");
+  return exit_status_;
+}
+
+void Daemon::on_signal() {
+  while (const int signo = signals_.consume()) {
+    if (signo == SIGHUP) {
+      reload();
+    } else {
+      spdlog::info("signal {}: shutting down", signo == SIGTERM ? "SIGTERM" : "SIGINT");
+      loop_.stop();
+    }
+  }
+}
+
+void Daemon::reload() {
+  systemd::notify_reloading();
+  try {
+    Config next = load_config(options_.config_path, options_.overrides);
+    if (next.sensor.kind != config_.sensor.kind || next.sensor.bus != config_.sensor.bus ||
+        next.socket.path != config_.socket.path)
+      report("configuration reloaded; [sensor] and [socket] path changes need a restart");
+    spdlog::set_level(spdlog::level::from_str(next.logging.level));
+    session_->configure(next.calibration, next.gravity());
+    server_->update_limits(next.socket);
+    if (next.calibration.state_directory != config_.calibration.state_directory)
+      store_.emplace(next.calibration.state_directory,
+                     static_cast<std::size_t>(next.calibration.history));
+    const auto sensor = config_.sensor;
+    const auto sim = config_.sim;
+    config_ = std::move(next);
+    config_.sensor = sensor;  // the running sensor stays as it was started
+    config_.sim = sim;
+    load_stored_calibration();
+    report("configuration reloaded from " + options_.config_path);
+  } catch (const Error& e) {
+    report(std::string("reload failed, keeping the running configuration: ") + e.what());
+  }
+  systemd::notify_ready(state_summary());
+}
+
+void Daemon::load_stored_calibration() {
+  io::StoreLoadResult loaded = store_->load();
+  if (!loaded.error.empty()) {
+    report(
+        fmt::format("stored calibration unusable ({}); moved aside to {}; running "
+                    "uncalibrated",
+                    loaded.error, loaded.moved_aside_to.string()));
+  }
+  if (loaded.calibration && loaded.calibration->input_units != InputUnits::kG) {
+    report(
+        fmt::format("stored calibration {} is in units \"{}\", the daemon needs \"g\"; "
+                    "running uncalibrated",
+                    store_->current_path().string(), to_string(loaded.calibration->input_units)));
+    loaded.calibration.reset();
+  }
+  if (loaded.calibration)
+    spdlog::info("calibration: {} (created {}, predicted error {:.2f} mg)",
+                 store_->current_path().string(), loaded.calibration->created_utc,
+                 loaded.calibration->quality.predicted_rms_error_mg);
+  else if (loaded.error.empty())
+    spdlog::info("calibration: none stored in {}; streaming uncalibrated",
+                 store_->directory().string());
+  use_calibration(std::move(loaded.calibration));
+}
+
+void Daemon::use_calibration(std::optional<Calibration> cal) {
+  calibration_ = std::move(cal);
+  corrector_ = calibration_ ? calib::Corrector(*calibration_) : calib::Corrector();
+  session_->set_calibrated(calibration_.has_value());
+}
+
+std::string Daemon::store(const Calibration& cal) {
+  try {
+    store_->replace(cal, io::QualityGate::kPassed);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  use_calibration(cal);
+  spdlog::info("calibration stored in {}", store_->current_path().string());
+  return {};
+}
+
+void Daemon::on_sample(const sensor::RawSample& raw, std::int64_t t_mono_ns) {
+  const Sample s = sensor::to_sample(raw);  // nominal g
+  session_->push(s);
+  protocol::Sample out;
+  out.seq = raw.seq;
+  out.t_mono_ns = t_mono_ns;
+  out.time_unix_s = static_cast<double>(t_mono_ns + realtime_minus_monotonic_ns()) * 1e-9;
+  const Eigen::Vector3d acc =
+      calibration_ ? corrector_.apply(s.v) : Eigen::Vector3d(s.v * kNominalScale);
+  for (int axis = 0; axis < 3; ++axis) {
+    out.acc_mps2[static_cast<std::size_t>(axis)] = acc[axis];
+  }
+  out.raw_g = protocol::Vector3{s.v.x(), s.v.y(), s.v.z()};
+  out.temp_c = s.temp_c;
+  out.calibrated = calibration_.has_value();
+  ++samples_;
+  server_->publish_sample(out);
+  latest_sample_ = out;
+}
+
+void Daemon::on_sensor_health(SensorHealth health, const std::string& message) {
+  const std::string text = fmt::format("sensor {}: {}", to_string(health), message);
+  if (health == SensorHealth::kLost)
+    spdlog::warn("{}", text);
+  else
+    spdlog::info("{}", text);
+  broadcast_status(text);
+  systemd::notify_status(state_summary());
+}
+
+void Daemon::report(const std::string& message) {
+  spdlog::warn("{}", message);
+  broadcast_status(message);
+}
+
+void Daemon::on_command(ClientId client, const protocol::Command& command) {
+  using protocol::CommandKind;
+  const std::string source = fmt::format("socket client {}", client);
+  switch (command.kind) {
+    case CommandKind::kPoll:
+      if (latest_sample_)
+        server_->send(client, *latest_sample_);
+      else
+        server_->send(client, protocol::ErrorMessage{"no sample yet: the sensor is " +
+                                                     std::string(to_string(sensor_->health()))});
+      return;
+    case CommandKind::kStatus:
+      server_->send(client, status());
+      return;
+    case CommandKind::kCalibration: {
+      protocol::CalibrationInfo info;
+      if (calibration_) {
+        info.calibration = *calibration_;
+        info.path = store_->current_path().string();
+      }
+      server_->send(client, info);
+      return;
+    }
+    case CommandKind::kCalibrate:
+    case CommandKind::kFinish:
+    case CommandKind::kCancel: {
+      const ControlAction action = command.kind == CommandKind::kCalibrate ? ControlAction::kStart
+                                   : command.kind == CommandKind::kFinish  ? ControlAction::kFinish
+                                                                           : ControlAction::kCancel;
+      const ControlOutcome outcome = session_->request(action, source);
+      if (outcome.accepted)
+        server_->send(client, status());
+      else
+        server_->send(client, protocol::ErrorMessage{outcome.message});
+      return;
+    }
+    case CommandKind::kWatch:
+      return;  // handled by the server
+  }
+}
+
+protocol::Status Daemon::status() const {
+  protocol::Status s;
+  s.state = to_string(session_->state());
+  s.sensor = sensor_ ? to_string(sensor_->health()) : "starting";
+  s.sensor_kind = config_.sensor.kind;
+  s.calibrated = calibration_.has_value();
+  s.rate_hz = sensor_ ? sensor_->rate_hz() : config_.sensor.rate_hz;
+  s.samples = samples_;
+  if (sensor_) {
+    s.sensor_errors = sensor_->counters().bad_transfers;
+    s.sensor_resets = sensor_->counters().resets;
+  }
+  s.clients = server_ ? server_->client_count() : 0;
+  if (calibration_) {
+    s.predicted_error_mg = calibration_->quality.predicted_rms_error_mg;
+    s.calibration_created_utc = calibration_->created_utc;
+  }
+  s.message = last_message_;
+  return s;
+}
+
+void Daemon::broadcast_status(std::optional<std::string> message) {
+  if (message)
+    last_message_ = message;
+  if (server_) {
+    protocol::Status s = status();
+    s.message = message;
+    server_->broadcast(s);
+  }
+}
+
+std::string Daemon::state_summary() const {
+  return fmt::format("{}, sensor {}, {}", to_string(session_->state()),
+                     sensor_ ? to_string(sensor_->health()) : "starting",
+                     calibration_ ? "calibrated" : "uncalibrated");
+}
+
+}  // namespace accelcal::daemon

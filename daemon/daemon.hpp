@@ -1,0 +1,73 @@
+// accelcald as one object: the event loop and everything on it (signals, sensor, session,
+// server, GPIO, systemd notifications), the stored calibration and the corrector. main() builds
+// it from the configuration and calls run().
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "accelcal/calibration.hpp"
+#include "calib/corrector.hpp"
+#include "daemon/config.hpp"
+#include "daemon/event_loop.hpp"
+#include "daemon/gpio_link.hpp"
+#include "daemon/loop_sources.hpp"
+#include "daemon/sensor_input.hpp"
+#include "daemon/server.hpp"
+#include "daemon/session.hpp"
+#include "io/calibration_store.hpp"
+#include "protocol/messages.hpp"
+
+namespace accelcal::daemon {
+
+struct DaemonOptions {
+  std::string config_path;             // re-read on SIGHUP
+  std::vector<std::string> overrides;  // "section.key=value", re-applied on SIGHUP
+};
+
+class Daemon {
+ public:
+  // Sets everything up; throws accelcal::Error for what prevents running (socket in use, bus
+  // missing, ...). A bad stored calibration is not an error: it is moved aside and the daemon
+  // runs uncalibrated, saying so.
+  Daemon(Config config, DaemonOptions options);
+  ~Daemon();
+
+  // Until SIGTERM or SIGINT. Returns the exit status.
+  int run();
+
+ private:
+  void on_signal();
+  void reload();
+  void load_stored_calibration();
+  void on_sample(const sensor::RawSample& raw, std::int64_t t_mono_ns);
+  void on_sensor_health(SensorHealth health, const std::string& message);
+  void on_command(ClientId client, const protocol::Command& command);
+  std::string store(const Calibration& cal);
+  void use_calibration(std::optional<Calibration> cal);
+  protocol::Status status() const;
+  void broadcast_status(std::optional<std::string> message);
+  void report(const std::string& message);
+  std::string state_summary() const;  // for systemd's STATUS=
+
+  Config config_;
+  DaemonOptions options_;
+  EventLoop loop_;
+  SignalFd signals_;
+  TimerFd watchdog_timer_;
+  std::optional<io::CalibrationStore> store_;
+  std::optional<Calibration> calibration_;  // the stored one in use
+  calib::Corrector corrector_;
+  std::optional<std::string> last_message_;
+  std::optional<protocol::Sample> latest_sample_;
+  std::uint64_t samples_ = 0;
+  std::unique_ptr<Server> server_;
+  std::unique_ptr<Session> session_;
+  std::unique_ptr<SensorInput> sensor_;
+  std::unique_ptr<GpioLink> gpio_;
+  int exit_status_ = 0;
+};
+
+}  // namespace accelcal::daemon

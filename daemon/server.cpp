@@ -1,0 +1,399 @@
+#include "daemon/server.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <grp.h>
+#include <spdlog/spdlog.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/uio.h>
+#include <sys/un.h>
+
+#include <array>
+#include <cerrno>
+#include <cstring>
+
+#include "accelcal/error.hpp"
+#include "protocol/binary_sample.hpp"
+#include "protocol/codec.hpp"
+
+namespace accelcal::daemon {
+
+namespace {
+
+sockaddr_un socket_address(const std::string& path) {
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  if (path.size() >= sizeof address.sun_path)
+    throw Error("[socket] path", "\"" + path + "\" is too long for a Unix socket");
+  std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
+  return address;
+}
+
+// A socket file left by a daemon that died is replaced; one that still answers is not.
+void remove_stale_socket(const std::string& path) {
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) != 0)
+    return;
+  if (!S_ISSOCK(st.st_mode))
+    throw Error(path, "exists and is not a socket; not replacing it");
+  UniqueFd probe(::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0));
+  const sockaddr_un address = socket_address(path);
+  if (::connect(probe.get(), reinterpret_cast<const sockaddr*>(&address), sizeof address) == 0)
+    throw Error(path, "another accelcald is already listening here");
+  ::unlink(path.c_str());
+}
+
+UniqueFd bind_socket(const SocketConfig& config, const PeerPolicy& policy) {
+  remove_stale_socket(config.path);
+  UniqueFd fd(::socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0));
+  if (!fd)
+    throw SystemError(config.path, "cannot create socket", errno);
+  const sockaddr_un address = socket_address(config.path);
+  if (::bind(fd.get(), reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0)
+    throw SystemError(config.path, "cannot bind (does the directory exist?)", errno);
+  if (::chmod(config.path.c_str(), config.mode) != 0)
+    throw SystemError(config.path, fmt::format("cannot set mode {:04o}", config.mode), errno);
+  if (policy.group_id() &&
+      ::chown(config.path.c_str(), static_cast<uid_t>(-1), *policy.group_id()) != 0)
+    throw SystemError(config.path, "cannot give the socket to group " + policy.group_name(), errno);
+  if (::listen(fd.get(), 64) != 0)
+    throw SystemError(config.path, "cannot listen", errno);
+  return fd;
+}
+
+constexpr std::size_t kMaxIov = 64;
+// Control messages are never dropped, but a client that lets this many pile up is gone.
+constexpr std::size_t kControlSlack = 256;
+
+}  // namespace
+
+Server::Server(EventLoop& loop, const SocketConfig& config, std::string release,
+               CommandHandler on_command, std::optional<int> inherited_fd)
+    : loop_(loop),
+      config_(config),
+      release_(std::move(release)),
+      on_command_(std::move(on_command)),
+      policy_(config.group) {
+  if (inherited_fd) {
+    listen_fd_.reset(*inherited_fd);
+    if (::fcntl(listen_fd_.get(), F_SETFL, O_NONBLOCK) != 0)
+      throw SystemError("inherited socket", "cannot make non-blocking", errno);
+  } else {
+    listen_fd_ = bind_socket(config_, policy_);
+    owns_path_ = true;
+  }
+  loop_.add_fd(listen_fd_.get(), EPOLLIN, [this](std::uint32_t) { accept_clients(); });
+}
+
+Server::~Server() {
+  for (auto& [id, client] : clients_) {
+    if (!client->dead)
+      loop_.remove_fd(client->fd.get());
+  }
+  loop_.remove_fd(listen_fd_.get());
+  if (owns_path_)
+    ::unlink(config_.path.c_str());
+}
+
+void Server::update_limits(const SocketConfig& config) {
+  const std::string path = config_.path;
+  config_ = config;
+  config_.path = path;  // the socket is not moved by a reload
+}
+
+int Server::client_count() const {
+  return static_cast<int>(clients_.size() - dead_.size());
+}
+
+int Server::watcher_count() const {
+  int n = 0;
+  for (const auto& [id, client] : clients_)
+    n += client->watch.enable && !client->dead ? 1 : 0;
+  return n;
+}
+
+void Server::accept_clients() {
+  for (;;) {
+    UniqueFd fd(::accept4(listen_fd_.get(), nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC));
+    if (!fd) {
+      if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)
+        spdlog::warn("{}: accept failed: {}", config_.path, std::strerror(errno));
+      return;
+    }
+    if (client_count() >= config_.max_clients) {
+      ++stats_.refused_full;
+      const std::string line = protocol::encode(protocol::ErrorMessage{fmt::format(
+          "too many clients (max_clients = {}); try again later", config_.max_clients)});
+      [[maybe_unused]] auto n = ::send(fd.get(), line.data(), line.size(), MSG_NOSIGNAL);
+      continue;
+    }
+    auto client = std::make_unique<Client>();
+    client->id = next_id_++;
+    try {
+      client->peer = peer_credentials(fd.get());
+      client->may_control = policy_.allows_control(client->peer);
+    } catch (const Error& e) {
+      spdlog::warn("{}", e.what());
+    }
+    client->fd = std::move(fd);
+    const ClientId id = client->id;
+    const int raw_fd = client->fd.get();
+    loop_.add_fd(raw_fd, EPOLLIN | EPOLLRDHUP,
+                 [this, id](std::uint32_t events) { on_client_event(id, events); });
+    Client& ref = *client;
+    clients_.emplace(id, std::move(client));
+    ++stats_.accepted;
+    spdlog::debug("client {} connected (pid {}, uid {}{})", id, ref.peer.pid, ref.peer.uid,
+                  ref.may_control ? ", may calibrate" : "");
+    send_now(ref, protocol::Version{release_});
+    if (on_connect_)
+      on_connect_(id);
+    reap();
+  }
+}
+
+void Server::on_client_event(ClientId id, std::uint32_t events) {
+  const auto it = clients_.find(id);
+  if (it == clients_.end() || it->second->dead)
+    return;
+  Client& client = *it->second;
+  if (events & EPOLLIN)
+    read_from(client);
+  if (!client.dead && (events & (EPOLLHUP | EPOLLERR)))
+    close_client(id, "hung up");
+  if (!client.dead && (events & EPOLLOUT))
+    flush(client);
+  reap();
+}
+
+void Server::reap() {
+  for (const ClientId id : dead_)
+    clients_.erase(id);
+  dead_.clear();
+}
+
+bool Server::read_from(Client& client) {
+  std::array<char, 4096> buffer{};
+  for (int rounds = 0; rounds < 16; ++rounds) {  // bounded: a flooding client yields the loop
+    const ssize_t n = ::recv(client.fd.get(), buffer.data(), buffer.size(), 0);
+    if (n == 0) {
+      close_client(client.id, "disconnected");
+      return false;
+    }
+    if (n < 0) {
+      if (errno == EAGAIN || errno == EWOULDBLOCK)
+        return true;
+      if (errno == EINTR)
+        continue;
+      close_client(client.id, "read error");
+      return false;
+    }
+    std::string_view data(buffer.data(), static_cast<std::size_t>(n));
+    while (!data.empty()) {
+      const auto newline = data.find('\n');
+      const std::string_view piece = data.substr(0, newline);
+      if (!client.discarding)
+        client.input.append(piece);
+      if (client.input.size() > config_.max_line) {
+        ++stats_.bad_commands;
+        client.input.clear();
+        client.discarding = true;
+        send_now(client,
+                 protocol::ErrorMessage{fmt::format(
+                     "command longer than {} bytes (max_line); ignored", config_.max_line)});
+        if (client.dead)
+          return false;
+      }
+      if (newline == std::string_view::npos)
+        break;
+      data.remove_prefix(newline + 1);
+      if (client.discarding) {
+        client.discarding = false;
+        continue;
+      }
+      const std::string line = std::move(client.input);
+      client.input.clear();
+      handle_line(client, line);
+      if (client.dead)
+        return false;
+    }
+  }
+  return true;
+}
+
+void Server::handle_line(Client& client, std::string_view line) {
+  if (!line.empty() && line.back() == '\r')
+    line.remove_suffix(1);
+  if (line.find_first_not_of(" \t") == std::string_view::npos)
+    return;  // blank lines are allowed (e.g. telnet)
+  protocol::Command command;
+  try {
+    command = protocol::parse_command(line);
+  } catch (const Error& e) {
+    ++stats_.bad_commands;
+    send_now(client, protocol::ErrorMessage{fmt::format("bad command: {}", e.what())});
+    return;
+  }
+  if (command.kind == protocol::CommandKind::kWatch) {
+    client.watch = command.watch;
+    send_now(client, client.watch);
+    return;
+  }
+  if (protocol::is_control(command.kind) && !client.may_control) {
+    send_now(
+        client,
+        protocol::ErrorMessage{fmt::format(
+            "permission denied: ?{}; needs root{}", protocol::command_name(command.kind),
+            policy_.group_name().empty() ? std::string() : " or group " + policy_.group_name())});
+    return;
+  }
+  on_command_(client.id, command);
+}
+
+void Server::send_now(Client& client, const protocol::Message& message) {
+  enqueue(client, Chunk{std::make_shared<const std::string>(protocol::encode(message)), false});
+}
+
+void Server::send(ClientId id, const protocol::Message& message) {
+  const auto it = clients_.find(id);
+  if (it != clients_.end() && !it->second->dead)
+    send_now(*it->second, message);
+  reap();
+}
+
+void Server::broadcast(const protocol::Message& message) {
+  auto bytes = std::make_shared<const std::string>(protocol::encode(message));
+  for (auto& [id, client] : clients_) {
+    if (client->watch.enable && !client->dead)
+      enqueue(*client, Chunk{bytes, false});
+  }
+  reap();
+}
+
+void Server::publish_sample(const protocol::Sample& sample) {
+  std::shared_ptr<const std::string> plain, with_raw, binary;
+  std::vector<ClientId> slow;
+  for (auto& [id, client_ptr] : clients_) {
+    Client& client = *client_ptr;
+    if (!client.watch.enable || client.dead)
+      continue;
+    if (client.queued_samples >= config_.queue_messages) {
+      ++client.dropped_since_notice;
+      ++client.dropped_total;
+      ++stats_.dropped_samples;
+      if (++client.dropped_in_a_row >= config_.drop_limit)
+        slow.push_back(id);
+      continue;
+    }
+    if (client.dropped_since_notice > 0) {
+      // The client reads again: tell it what it missed before the next sample.
+      const protocol::Overflow notice{client.dropped_since_notice, client.dropped_total};
+      client.dropped_since_notice = 0;
+      client.queue.push_back(
+          Chunk{std::make_shared<const std::string>(protocol::encode(notice)), false});
+    }
+    client.dropped_in_a_row = 0;
+    std::shared_ptr<const std::string>* bytes = &plain;
+    if (client.watch.binary)
+      bytes = &binary;
+    else if (client.watch.raw)
+      bytes = &with_raw;
+    if (!*bytes) {
+      if (client.watch.binary) {
+        const auto record = protocol::to_binary(sample, sample.raw_g.value_or(protocol::Vector3{}));
+        *bytes = std::make_shared<const std::string>(reinterpret_cast<const char*>(&record),
+                                                     sizeof record);
+      } else {
+        std::string text;
+        text.reserve(256);
+        if (client.watch.raw) {
+          protocol::append_sample(sample, text);
+        } else {
+          protocol::Sample without_raw = sample;
+          without_raw.raw_g.reset();
+          protocol::append_sample(without_raw, text);
+        }
+        *bytes = std::make_shared<const std::string>(std::move(text));
+      }
+    }
+    enqueue(client, Chunk{*bytes, true});
+  }
+  for (const ClientId id : slow) {
+    ++stats_.disconnected_slow;
+    close_client(id, "not reading (drop_limit reached)");
+  }
+  reap();
+}
+
+void Server::enqueue(Client& client, Chunk chunk) {
+  if (!chunk.is_sample && client.queue.size() >= config_.queue_messages + kControlSlack) {
+    close_client(client.id, "not reading (queue full)");
+    return;
+  }
+  client.queued_samples += chunk.is_sample ? 1 : 0;
+  client.queue.push_back(std::move(chunk));
+  if (!client.writable_wanted)
+    flush(client);  // straight to the socket while it takes data: lowest latency
+}
+
+bool Server::flush(Client& client) {
+  while (!client.queue.empty()) {
+    std::array<iovec, kMaxIov> iov{};
+    std::size_t count = 0;
+    for (auto it = client.queue.begin(); it != client.queue.end() && count < kMaxIov;
+         ++it, ++count) {
+      const std::size_t skip = count == 0 ? client.offset : 0;
+      iov[count].iov_base = const_cast<char*>(it->bytes->data() + skip);
+      iov[count].iov_len = it->bytes->size() - skip;
+    }
+    msghdr msg{};
+    msg.msg_iov = iov.data();
+    msg.msg_iovlen = count;
+    const ssize_t n = ::sendmsg(client.fd.get(), &msg, MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (n < 0) {
+      if (errno == EINTR)
+        continue;
+      if (errno == EAGAIN || errno == EWOULDBLOCK)
+        break;
+      close_client(client.id, "write error");
+      return false;
+    }
+    std::size_t written = static_cast<std::size_t>(n);
+    while (written > 0 && !client.queue.empty()) {
+      const std::size_t left = client.queue.front().bytes->size() - client.offset;
+      if (written < left) {
+        client.offset += written;
+        written = 0;
+      } else {
+        written -= left;
+        client.offset = 0;
+        client.queued_samples -= client.queue.front().is_sample ? 1 : 0;
+        client.queue.pop_front();
+      }
+    }
+  }
+  const bool want = !client.queue.empty();
+  if (want != client.writable_wanted) {
+    client.writable_wanted = want;
+    loop_.modify_fd(client.fd.get(), EPOLLIN | EPOLLRDHUP | (want ? EPOLLOUT : 0u));
+  }
+  return true;
+}
+
+void Server::close_client(ClientId id, const char* why) {
+  const auto it = clients_.find(id);
+  if (it == clients_.end() || it->second->dead)
+    return;
+  Client& client = *it->second;
+  client.dead = true;
+  dead_.push_back(id);
+  if (client.dropped_total > 0)
+    spdlog::info("client {} {} ({} samples dropped)", id, why, client.dropped_total);
+  else
+    spdlog::debug("client {} {}", id, why);
+  loop_.remove_fd(client.fd.get());
+  client.fd.reset();
+}
+
+}  // namespace accelcal::daemon

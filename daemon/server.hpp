@@ -1,0 +1,120 @@
+// The socket server: listens on the Unix socket (or an inherited fd from systemd), accepts
+// clients, parses their commands and sends them messages through bounded queues. It only
+// encodes and sends: what a command does is the daemon's business (CommandHandler).
+//
+// Each client has its own queue. Samples are encoded once per sample for all watchers and
+// shared; a client whose queue is full loses samples (counted, and told with an OVERFLOW
+// object once it reads again) and is disconnected after `drop_limit` losses in a row. Nothing a
+// client does can block the loop or delay another client.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "daemon/config.hpp"
+#include "daemon/event_loop.hpp"
+#include "daemon/peer_access.hpp"
+#include "daemon/unique_fd.hpp"
+#include "protocol/command.hpp"
+#include "protocol/messages.hpp"
+
+namespace accelcal::daemon {
+
+using ClientId = std::uint64_t;
+
+struct ServerStats {
+  std::uint64_t accepted = 0;
+  std::uint64_t refused_full = 0;       // connections refused: too many clients
+  std::uint64_t dropped_samples = 0;    // over all clients
+  std::uint64_t disconnected_slow = 0;  // clients dropped for not reading
+  std::uint64_t bad_commands = 0;
+};
+
+class Server {
+ public:
+  // Called for every well-formed command except WATCH (handled here) and control commands
+  // from peers that may not send them (refused here).
+  using CommandHandler = std::function<void(ClientId, const protocol::Command&)>;
+  using ConnectHandler = std::function<void(ClientId)>;
+
+  // Binds config.path (replacing a stale socket file, refusing if another daemon answers on
+  // it), or uses `inherited_fd` (already listening, e.g. from sd_listen_fds). Throws
+  // accelcal::Error / SystemError naming the path.
+  Server(EventLoop& loop, const SocketConfig& config, std::string release,
+         CommandHandler on_command, std::optional<int> inherited_fd = std::nullopt);
+  ~Server();
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  // Called once per sample: encodes it (once per variant) and queues it to every watcher.
+  // `sample.raw_g` must be set; it is sent only to clients that asked for raw.
+  void publish_sample(const protocol::Sample& sample);
+  // Queues to every watching client (STATUS, CAL_PROGRESS, CAL_RESULT, ...).
+  void broadcast(const protocol::Message& message);
+  void send(ClientId client, const protocol::Message& message);
+
+  // Applies a new configuration's limits (SIGHUP); the socket itself is kept.
+  void update_limits(const SocketConfig& config);
+
+  int client_count() const;
+  int watcher_count() const;
+  const ServerStats& stats() const { return stats_; }
+  void set_on_connect(ConnectHandler handler) { on_connect_ = std::move(handler); }
+
+ private:
+  struct Chunk {
+    std::shared_ptr<const std::string> bytes;
+    bool is_sample = false;
+  };
+  struct Client {
+    ClientId id = 0;
+    UniqueFd fd;
+    PeerCredentials peer;
+    bool may_control = false;
+    protocol::Watch watch;
+    std::string input;
+    bool discarding = false;  // inside an oversized line: skip to its newline
+    std::deque<Chunk> queue;
+    std::size_t offset = 0;  // bytes of queue.front() already written
+    std::size_t queued_samples = 0;
+    bool writable_wanted = false;
+    std::uint64_t dropped_since_notice = 0;
+    std::uint64_t dropped_in_a_row = 0;
+    std::uint64_t dropped_total = 0;
+    bool dead = false;  // closed; erased by reap() once no loop iterates the clients
+  };
+
+  void accept_clients();
+  void on_client_event(ClientId id, std::uint32_t events);
+  // Returns false if the client was closed.
+  bool read_from(Client& client);
+  void handle_line(Client& client, std::string_view line);
+  void enqueue(Client& client, Chunk chunk);
+  // Writes what the socket takes; false if the client was closed.
+  bool flush(Client& client);
+  // Closes the socket at once; the Client is erased by reap() (callers may be iterating).
+  void close_client(ClientId id, const char* why);
+  void reap();
+  void send_now(Client& client, const protocol::Message& message);
+
+  EventLoop& loop_;
+  SocketConfig config_;
+  std::string release_;
+  CommandHandler on_command_;
+  ConnectHandler on_connect_;
+  PeerPolicy policy_;
+  UniqueFd listen_fd_;
+  bool owns_path_ = false;
+  ClientId next_id_ = 1;
+  std::unordered_map<ClientId, std::unique_ptr<Client>> clients_;
+  std::vector<ClientId> dead_;
+  ServerStats stats_;
+};
+
+}  // namespace accelcal::daemon

@@ -1,0 +1,424 @@
+#include "daemon/session.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "accelcal/error.hpp"
+#include "io/calibration_json.hpp"
+#include "io/utc_time.hpp"
+
+namespace accelcal::daemon {
+
+namespace {
+
+constexpr double kHoldReportInterval_s = 0.25;
+constexpr auto kTransientIndication = std::chrono::seconds(3);
+
+protocol::Vector3 to_array(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
+
+}  // namespace
+
+const char* to_string(SessionState s) {
+  switch (s) {
+    case SessionState::kStreaming:
+      return "streaming";
+    case SessionState::kCalibrating:
+      return "calibrating";
+    case SessionState::kSolving:
+      return "solving";
+  }
+  return "?";
+}
+
+const char* to_string(ControlAction a) {
+  switch (a) {
+    case ControlAction::kStart:
+      return "start";
+    case ControlAction::kFinish:
+      return "finish";
+    case ControlAction::kCancel:
+      return "cancel";
+    case ControlAction::kToggle:
+      return "toggle";
+  }
+  return "?";
+}
+
+const char* to_string(Indicator i) {
+  switch (i) {
+    case Indicator::kStreamingCalibrated:
+      return "streaming-calibrated";
+    case Indicator::kStreamingUncalibrated:
+      return "streaming-uncalibrated";
+    case Indicator::kCalibratingWaiting:
+      return "calibrating-waiting";
+    case Indicator::kCalibratingHolding:
+      return "calibrating-holding";
+    case Indicator::kSolving:
+      return "solving";
+    case Indicator::kSuccess:
+      return "success";
+    case Indicator::kFailure:
+      return "failure";
+  }
+  return "?";
+}
+
+std::string describe_direction(const Eigen::Vector3d& up) {
+  if (!(up.norm() > 0.0))
+    return "unknown";
+  const Eigen::Vector3d u = up.normalized();
+  static constexpr std::array<char, 3> kAxis{'X', 'Y', 'Z'};
+  std::string axes;
+  for (int axis = 0; axis < 3; ++axis) {
+    if (std::abs(u[axis]) >= 0.3)
+      axes += fmt::format("{}{}", u[axis] > 0 ? '+' : '-', kAxis[static_cast<std::size_t>(axis)]);
+  }
+  return fmt::format("{} up (x {:+.2f} y {:+.2f} z {:+.2f})", axes, u.x(), u.y(), u.z());
+}
+
+Session::Session(EventLoop& loop, const CalibrationConfig& config, double gravity_mps2,
+                 SessionHooks hooks)
+    : loop_(loop),
+      config_(config),
+      gravity_mps2_(gravity_mps2),
+      hooks_(std::move(hooks)),
+      worker_(loop, [this](SolveOutcome outcome) { on_solved(std::move(outcome)); }) {
+  loop_.add_fd(timeout_timer_.fd(), EPOLLIN, [this](std::uint32_t) {
+    timeout_timer_.consume();
+    if (state_ == SessionState::kCalibrating)
+      finish("timer", fmt::format("timeout after {:.0f} s", config_.timeout_s));
+  });
+  loop_.add_fd(indicator_timer_.fd(), EPOLLIN, [this](std::uint32_t) {
+    indicator_timer_.consume();
+    transient_.reset();
+    update_indicator();
+  });
+}
+
+Session::~Session() {
+  loop_.remove_fd(timeout_timer_.fd());
+  loop_.remove_fd(indicator_timer_.fd());
+}
+
+void Session::configure(const CalibrationConfig& config, double gravity_mps2) {
+  config_ = config;
+  gravity_mps2_ = gravity_mps2;
+}
+
+void Session::set_calibrated(bool calibrated) {
+  calibrated_ = calibrated;
+  update_indicator();
+}
+
+calib::SolverOptions Session::solver_options() const {
+  calib::SolverOptions options;
+  options.model = model_from_string(config_.model).value_or(Model::kAuto);
+  options.gravity_mps2 = gravity_mps2_;
+  options.units = InputUnits::kG;
+  options.max_residual_rms_mg = config_.max_residual_rms_mg;
+  return options;
+}
+
+ControlOutcome Session::request(ControlAction action, std::string_view source) {
+  ControlOutcome outcome;
+  switch (action) {
+    case ControlAction::kStart:
+      outcome = start(source);
+      break;
+    case ControlAction::kFinish:
+      outcome = finish(source, "finished by " + std::string(source));
+      break;
+    case ControlAction::kCancel:
+      outcome = cancel(source, "cancelled by " + std::string(source));
+      break;
+    case ControlAction::kToggle:
+      if (state_ == SessionState::kStreaming)
+        outcome = start(source);
+      else if (state_ == SessionState::kCalibrating)
+        outcome = finish(source, "finished by " + std::string(source));
+      else
+        outcome = {false, false, "refused: solving; the result comes in a moment"};
+      break;
+  }
+  notice(source, outcome.message);
+  return outcome;
+}
+
+void Session::notice(std::string_view source, const std::string& message) {
+  spdlog::info("{}: {}", source, message);
+  protocol::CalProgress p = progress_base("notice");
+  p.message = fmt::format("{}: {}", source, message);
+  if (hooks_.progress)
+    hooks_.progress(p);
+}
+
+ControlOutcome Session::start(std::string_view /*source*/) {
+  if (state_ != SessionState::kStreaming)
+    return {false, false, fmt::format("refused: a session is already {}", to_string(state_))};
+  calib::DetectorOptions detector_options;
+  detector_options.min_hold_s = config_.still_s;
+  detector_.emplace(detector_options);
+  set_.emplace(calib::OrientationSetOptions{.max_angle_deg = config_.distinct_angle_deg});
+  have_start_t_ = false;
+  latest_.reset();
+  solved_orientations_ = 0;
+  resolve_pending_ = false;
+  wanted_job_ = 0;
+  last_hold_fraction_ = -1.0;
+  was_still_ = false;
+  transient_.reset();
+  timeout_timer_.arm(std::chrono::nanoseconds(static_cast<std::int64_t>(config_.timeout_s * 1e9)),
+                     std::chrono::nanoseconds(0));
+  set_state(SessionState::kCalibrating);
+  if (hooks_.started)
+    hooks_.started();
+  publish(progress_base("started"));
+  return {true, false,
+          "calibration started: hold the sensor still in one orientation after another"};
+}
+
+void Session::push(const Sample& sample) {
+  if (state_ != SessionState::kCalibrating)
+    return;
+  if (!have_start_t_) {
+    start_t_s_ = sample.t_s;
+    have_start_t_ = true;
+  }
+  last_t_s_ = sample.t_s;
+  if (auto segment = detector_->push(sample))
+    on_segment(*segment);
+  if (state_ != SessionState::kCalibrating)
+    return;
+  if (sample.t_s - start_t_s_ > config_.timeout_s) {
+    finish("timer", fmt::format("timeout after {:.0f} s", config_.timeout_s));
+    return;
+  }
+  // Hold progress, at most every kHoldReportInterval_s, and once when the sensor moves again.
+  const calib::HoldProgress hold = detector_->progress();
+  if (hold.still != was_still_) {
+    was_still_ = hold.still;
+    update_indicator();
+  }
+  const bool due = sample.t_s - last_hold_report_t_s_ >= kHoldReportInterval_s;
+  if (due && (hold.still || last_hold_fraction_ > 0.0) && hold.fraction != last_hold_fraction_) {
+    last_hold_report_t_s_ = sample.t_s;
+    last_hold_fraction_ = hold.still ? hold.fraction : 0.0;
+    protocol::CalProgress p = progress_base("hold");
+    p.hold_progress = last_hold_fraction_;
+    publish(p);
+  }
+}
+
+void Session::on_segment(const Segment& segment) {
+  const std::size_t before = set_->size();
+  const bool is_new = set_->add(segment);
+  protocol::CalProgress p = progress_base(is_new ? "orientation" : "revisit");
+  p.hold_progress = 1.0;
+  p.gravity = to_array(set_->direction(set_->last_index()));
+  p.message = is_new ? fmt::format("new orientation #{}: {}", set_->size(),
+                                   describe_direction(set_->direction(set_->last_index())))
+                     : fmt::format("orientation #{} held again (merged)", set_->last_index() + 1);
+  publish(p);
+  if (set_->size() < before)
+    return;  // re-clustered into fewer: nothing new to solve
+  if (set_->accepted_count() >= static_cast<std::size_t>(config_.min_orientations)) {
+    if (worker_.busy())
+      resolve_pending_ = true;
+    else
+      submit(false);
+  }
+  if (is_new && set_->size() >= static_cast<std::size_t>(config_.max_orientations))
+    finish("session", fmt::format("{} orientations collected (max_orientations)", set_->size()));
+}
+
+void Session::submit(bool final) {
+  SolveJob job;
+  job.id = next_job_id_++;
+  job.final = final;
+  job.orientations = set_->accepted();
+  job.options = solver_options();
+  wanted_job_ = job.id;
+  resolve_pending_ = false;
+  worker_.submit(std::move(job));
+}
+
+void Session::on_solved(SolveOutcome outcome) {
+  if (outcome.id != wanted_job_ || state_ == SessionState::kStreaming) {
+    // A result nobody waits for any more (superseded or cancelled); a pending re-solve may now go.
+    if (state_ == SessionState::kCalibrating && resolve_pending_ && !worker_.busy())
+      submit(false);
+    return;
+  }
+  if (!outcome.result) {
+    spdlog::error("solver: {}", outcome.error);
+    if (outcome.final)
+      end(protocol::CalResult{false, "solver failed: " + outcome.error, nullptr}, false);
+    return;
+  }
+  spdlog::debug("solved {} orientations in {:.3f} s", outcome.orientations, outcome.seconds);
+  if (outcome.final) {
+    conclude(*outcome.result);
+    return;
+  }
+  latest_ = *outcome.result;
+  solved_orientations_ = outcome.orientations;
+  const double predicted = latest_->calibration.quality.predicted_rms_error_mg;
+  protocol::CalProgress p = progress_base("solution");
+  p.hold_progress = 0.0;
+  if (latest_->next_best_direction.norm() > 0.0) {
+    p.next_orientation = to_array(latest_->next_best_direction.normalized());
+    p.next_hint = describe_direction(latest_->next_best_direction);
+  }
+  p.message = latest_->accepted ? std::string("running result passes the quality gate")
+                                : "running result: " + latest_->reason;
+  publish(p);
+  if (hooks_.guidance && latest_->next_best_direction.norm() > 0.0)
+    hooks_.guidance(latest_->next_best_direction.normalized(), outcome.orientations);
+  if (resolve_pending_) {
+    submit(false);
+    return;
+  }
+  if (config_.target_error_mg > 0.0 && std::isfinite(predicted) &&
+      predicted <= config_.target_error_mg && latest_->accepted)
+    finish("session", fmt::format("predicted error {:.2f} mg reached the target {:.2f} mg",
+                                  predicted, config_.target_error_mg));
+}
+
+ControlOutcome Session::finish(std::string_view source, const std::string& why) {
+  if (state_ != SessionState::kCalibrating)
+    return {false, false,
+            fmt::format("refused: no calibration is running ({})", to_string(state_))};
+  if (auto segment = detector_->flush())
+    set_->add(*segment);
+  timeout_timer_.disarm();
+  const std::size_t have = set_->accepted_count();
+  spdlog::info("{}: {}", source, why);
+  if (have < static_cast<std::size_t>(config_.min_orientations)) {
+    end(protocol::CalResult{false,
+                            fmt::format("{}; only {} distinct orientation(s), at least {} needed",
+                                        why, have, config_.min_orientations),
+                            nullptr},
+        false);
+    return {true, false, "finished without a result: too few orientations"};
+  }
+  set_state(SessionState::kSolving);
+  publish(progress_base("solving"));
+  if (latest_ && solved_orientations_ == have && !resolve_pending_ && !worker_.busy()) {
+    conclude(*latest_);  // the running result already covers every orientation
+  } else {
+    submit(true);
+  }
+  return {true, false, "solving " + std::to_string(have) + " orientations"};
+}
+
+ControlOutcome Session::cancel(std::string_view /*source*/, const std::string& why) {
+  if (state_ == SessionState::kStreaming)
+    return {false, false, "refused: no calibration is running"};
+  worker_.discard();
+  wanted_job_ = 0;
+  timeout_timer_.disarm();
+  end(protocol::CalResult{false, why + "; the stored calibration is kept", nullptr}, false);
+  return {true, false, "calibration cancelled; the stored calibration is kept"};
+}
+
+void Session::conclude(const calib::SolveResult& result) {
+  Calibration cal = result.calibration;
+  cal.created_utc = io::utc_timestamp();
+  cal.sensor = identity_;
+  nlohmann::json json = cal;
+  const double predicted = cal.quality.predicted_rms_error_mg;
+  std::string reason;
+  if (!result.accepted)
+    reason = result.reason;
+  else if (!(predicted <= config_.max_predicted_error_mg))
+    reason = fmt::format("predicted error {:.2f} mg exceeds max_predicted_error_mg {:.2f}",
+                         predicted, config_.max_predicted_error_mg);
+  if (reason.empty()) {
+    const std::string store_error = hooks_.store ? hooks_.store(cal) : std::string();
+    if (!store_error.empty())
+      reason = "could not store the calibration: " + store_error;
+  }
+  const bool accepted = reason.empty();
+  end(protocol::CalResult{accepted,
+                          accepted ? fmt::format("stored; predicted error {:.2f} mg", predicted)
+                                   : "rejected: " + reason + "; the stored calibration is kept",
+                          json},
+      accepted);
+}
+
+void Session::end(protocol::CalResult result, bool success) {
+  spdlog::info("calibration {}: {}", result.accepted ? "accepted" : "not accepted", result.reason);
+  detector_.reset();
+  set_state(SessionState::kStreaming);
+  transient_ = success ? Indicator::kSuccess : Indicator::kFailure;
+  indicator_timer_.arm(kTransientIndication, std::chrono::nanoseconds(0));
+  update_indicator();
+  last_progress_.reset();
+  if (hooks_.ended)
+    hooks_.ended();
+  if (hooks_.result)
+    hooks_.result(result);
+}
+
+protocol::CalProgress Session::progress_base(const char* event) const {
+  protocol::CalProgress p;
+  p.event = event;
+  p.orientations = set_ ? set_->size() : 0;
+  p.min_orientations = static_cast<std::size_t>(config_.min_orientations);
+  if (config_.target_error_mg > 0.0)
+    p.target_error_mg = config_.target_error_mg;
+  if (latest_ && std::isfinite(latest_->calibration.quality.predicted_rms_error_mg))
+    p.predicted_error_mg = latest_->calibration.quality.predicted_rms_error_mg;
+  if (latest_ && latest_->next_best_direction.norm() > 0.0) {
+    p.next_orientation = to_array(latest_->next_best_direction.normalized());
+    p.next_hint = describe_direction(latest_->next_best_direction);
+  }
+  if (have_start_t_)
+    p.elapsed_s = last_t_s_ - start_t_s_;
+  return p;
+}
+
+void Session::publish(protocol::CalProgress progress) {
+  if (state_ != SessionState::kStreaming)
+    last_progress_ = progress;
+  if (hooks_.progress)
+    hooks_.progress(progress);
+}
+
+void Session::set_state(SessionState s) {
+  if (s == state_)
+    return;
+  state_ = s;
+  update_indicator();
+  if (hooks_.state_changed)
+    hooks_.state_changed(s);
+}
+
+void Session::add_indicator_listener(std::function<void(Indicator)> listener) {
+  indicator_listeners_.push_back(std::move(listener));
+  if (indicator_)
+    indicator_listeners_.back()(*indicator_);
+}
+
+void Session::update_indicator() {
+  Indicator now = calibrated_ ? Indicator::kStreamingCalibrated : Indicator::kStreamingUncalibrated;
+  if (state_ == SessionState::kCalibrating)
+    now = was_still_ ? Indicator::kCalibratingHolding : Indicator::kCalibratingWaiting;
+  else if (state_ == SessionState::kSolving)
+    now = Indicator::kSolving;
+  else if (transient_)
+    now = *transient_;
+  if (indicator_ == now)
+    return;
+  indicator_ = now;
+  for (const auto& listener : indicator_listeners_)
+    listener(now);
+}
+
+}  // namespace accelcal::daemon

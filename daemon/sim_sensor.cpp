@@ -1,0 +1,170 @@
+#include "daemon/sim_sensor.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <array>
+#include <cmath>
+
+#include "accelcal/error.hpp"
+#include "io/calibration_file.hpp"
+#include "sensor/clock.hpp"
+#include "sensor/sim_physics.hpp"
+#include "sim/random.hpp"
+#include "sim/sensor_model.hpp"
+
+namespace accelcal::daemon {
+
+namespace {
+
+// Well spread first poses for the guided operator (before the solver can guide, N < 3): flat,
+// then on two tilted edges, so the first solution already sees every axis.
+const std::array<Eigen::Vector3d, 3> kGuidedOpening{
+    Eigen::Vector3d(0.0, 0.0, 1.0),
+    Eigen::Vector3d(1.0, 0.0, 0.3).normalized(),
+    Eigen::Vector3d(0.0, 1.0, -0.3).normalized(),
+};
+
+sim::MotionOptions motion_for(const SimConfig& c) {
+  return c.hand_held ? sim::MotionOptions::hand_held() : sim::MotionOptions::table();
+}
+
+}  // namespace
+
+SimulatedSensor::SimulatedSensor(const SimConfig& config)
+    : config_(config), start_mono_ns_(sensor::monotonic_now_ns()) {
+  if (config.truth.empty()) {
+    truth_ = sim::random_mpu6050_error(config.seed, InputUnits::kG);
+    truth_source_ = fmt::format("random MPU6050-like error (seed {})", config.seed);
+  } else {
+    truth_ = io::load_calibration(config.truth);
+    truth_source_ = config.truth;
+    if (truth_.input_units != InputUnits::kG)
+      throw Error(config.truth, "[sim] truth must be a calibration in input units \"g\"");
+  }
+  // Before any session the sensor lies flat and still.
+  sim::OperatorScript idle;
+  idle.poses = {sim::Pose{Eigen::Vector3d::UnitZ(), 1.0, 0.0}};
+  idle.closed_loop = true;
+  idle.seed = config.seed;
+  operator_ = std::make_shared<sim::Operator>(idle);
+  sim::SensorModel model(truth_, {.noise_g = config.noise_g, .quantize = false, .saturate = false});
+  const double scale = config.time_scale;
+  const std::int64_t start = start_mono_ns_;
+  sensor::ClockSource clock = [start, scale] {
+    const auto elapsed = static_cast<double>(sensor::monotonic_now_ns() - start);
+    return start + static_cast<std::int64_t>(elapsed * scale);
+  };
+  chip_ = std::make_unique<sensor::SimChip>(
+      clock,
+      sensor::sim_physics(operator_, model, {.t0_ns = start_mono_ns_, .noise_seed = config.seed}),
+      sensor::SimChipOptions{.bus_name = "sim"});
+}
+
+std::int64_t SimulatedSensor::now_ns() const {
+  const auto elapsed = static_cast<double>(sensor::monotonic_now_ns() - start_mono_ns_);
+  return start_mono_ns_ + static_cast<std::int64_t>(elapsed * config_.time_scale);
+}
+
+std::int64_t SimulatedSensor::to_monotonic(std::int64_t chip_ns) const {
+  return start_mono_ns_ + static_cast<std::int64_t>(static_cast<double>(chip_ns - start_mono_ns_) /
+                                                    config_.time_scale);
+}
+
+sim::OperatorScript SimulatedSensor::script_for_session() const {
+  sim::OperatorScript script;
+  script.motion = motion_for(config_);
+  script.seed = config_.seed + sessions_;
+  const double hold = config_.hold_s, turn = config_.turn_s;
+  if (config_.operator_mode == "faces") {
+    script.poses = sim::six_face_poses(hold, turn);
+  } else if (config_.operator_mode == "random") {
+    script.poses =
+        sim::random_poses(static_cast<std::size_t>(config_.poses), script.seed, hold, turn);
+  } else if (config_.operator_mode == "guided") {
+    std::vector<Eigen::Vector3d> opening(kGuidedOpening.begin(), kGuidedOpening.end());
+    opening.resize(std::min<std::size_t>(opening.size(), static_cast<std::size_t>(config_.poses)));
+    script.poses = sim::poses_from_directions(opening, hold, turn);
+    script.closed_loop = true;
+    script.request_hold_s = hold;
+    script.request_turn_s = turn;
+  } else {  // still
+    script.poses = {sim::Pose{Eigen::Vector3d::UnitZ(), hold, 0.0}};
+  }
+  // After the script the operator keeps the last pose (closed loop without requests).
+  script.closed_loop = true;
+  return script;
+}
+
+void SimulatedSensor::start_operator(sim::OperatorScript script) {
+  operator_ = std::make_shared<sim::Operator>(std::move(script));
+  const std::int64_t t0 = now_ns();
+  op_t0_s_ = static_cast<double>(t0) * 1e-9;
+  sim::SensorModel model(truth_,
+                         {.noise_g = config_.noise_g, .quantize = false, .saturate = false});
+  chip_->set_physics(
+      sensor::sim_physics(operator_, model, {.t0_ns = t0, .noise_seed = config_.seed + sessions_}));
+}
+
+void SimulatedSensor::session_started() {
+  ++sessions_;
+  if (config_.operator_mode == "still")
+    return;  // keeps lying where it is
+  start_operator(script_for_session());
+  guided_active_ = config_.operator_mode == "guided";
+  requested_ = static_cast<int>(
+      std::min<std::size_t>(kGuidedOpening.size(), static_cast<std::size_t>(config_.poses)));
+  answered_orientations_ = 0;
+  last_request_t_s_ = 0.0;
+}
+
+void SimulatedSensor::guidance(const Eigen::Vector3d& up_sensor, std::size_t orientations) {
+  if (!guided_active_ || orientations <= answered_orientations_ || requested_ >= config_.poses)
+    return;
+  if (!(up_sensor.norm() > 0.5))
+    return;
+  const double t = static_cast<double>(now_ns()) * 1e-9 - op_t0_s_;
+  if (operator_->request_pose(up_sensor, t)) {
+    answered_orientations_ = orientations;
+    ++requested_;
+    last_request_t_s_ = t;
+  }
+}
+
+void SimulatedSensor::session_ended() {
+  guided_active_ = false;
+}
+
+void SimulatedSensor::tick() {
+  const std::int64_t chip_now = now_ns();
+  const double now_s = static_cast<double>(chip_now - start_mono_ns_) * 1e-9;
+  // A guided pose that merged into an earlier orientation brings no new guidance: rather than
+  // wait forever, the operator tries a direction of its own.
+  if (guided_active_ && requested_ < config_.poses && !operator_->holds().empty()) {
+    const sim::HoldTruth& last = operator_->holds().back();
+    const double t = static_cast<double>(chip_now) * 1e-9 - op_t0_s_;
+    if (std::isinf(last.end_t_s) && t - last.start_t_s > 3.0 * config_.hold_s + 2.0) {
+      sim::Random rng = sim::Random::derived(config_.seed, static_cast<std::uint64_t>(requested_));
+      if (operator_->request_pose(rng.unit_vector(), t))
+        ++requested_;
+    }
+  }
+  if (next_fault_ < config_.faults.size()) {
+    const SimFault& fault = config_.faults[next_fault_];
+    if (!fault_active_ && now_s >= fault.at_s) {
+      chip_->disconnect();
+      fault_active_ = true;
+    } else if (fault_active_ && now_s >= fault.at_s + fault.duration_s) {
+      chip_->reconnect(true);
+      fault_active_ = false;
+      ++next_fault_;
+    }
+  }
+}
+
+std::string SimulatedSensor::describe() const {
+  return fmt::format("simulated MPU6050 (register level), operator \"{}\", truth: {}, time x{}",
+                     config_.operator_mode, truth_source_, config_.time_scale);
+}
+
+}  // namespace accelcal::daemon

@@ -1,0 +1,64 @@
+// The simulated sensor of `[sensor] kind = "sim"`: lib/sensor's register-level SimChip, driven by
+// lib/sim's operator and sensor model (true error from `[sim] truth`, or a random MPU6050-like
+// one from `[sim] seed`), read by the real Mpu6050 driver like a chip on /dev/i2c-N. The daemon
+// never sees the truth; the demo and the tests compare against it from the file.
+//
+// Its clock is CLOCK_MONOTONIC, sped up by `[sim] time_scale` (tests): chip time
+// = start + (monotonic - start) * time_scale.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "accelcal/calibration.hpp"
+#include "daemon/config.hpp"
+#include "sensor/sim_chip.hpp"
+#include "sim/operator.hpp"
+
+namespace accelcal::daemon {
+
+class SimulatedSensor {
+ public:
+  // Throws accelcal::Error for a truth file that cannot be used (names the file and field).
+  explicit SimulatedSensor(const SimConfig& config);
+
+  sensor::SimChip& chip() { return *chip_; }
+  std::int64_t now_ns() const;                            // chip time
+  std::int64_t to_monotonic(std::int64_t chip_ns) const;  // for time stamps and timers
+
+  // A calibration session starts: the operator begins the configured script now.
+  void session_started();
+  void session_ended();
+  // The daemon's next-best guidance after `orientations` distinct ones ("guided" follows it).
+  void guidance(const Eigen::Vector3d& up_sensor, std::size_t orientations);
+  // Called every poll: runs scheduled faults and the guided operator's fallback.
+  void tick();
+
+  const Calibration& truth() const { return truth_; }
+  std::string describe() const;  // for the log: operator mode, truth source, time scale
+
+ private:
+  void start_operator(sim::OperatorScript script);
+  sim::OperatorScript script_for_session() const;
+
+  SimConfig config_;
+  Calibration truth_;
+  std::string truth_source_;
+  std::int64_t start_mono_ns_ = 0;
+  std::shared_ptr<sim::Operator> operator_;
+  std::unique_ptr<sensor::SimChip> chip_;
+  std::uint64_t sessions_ = 0;
+  // Guided operator: poses requested so far in this session and the orientation count the
+  // last request answered (one request per new orientation).
+  int requested_ = 0;
+  std::size_t answered_orientations_ = 0;
+  double last_request_t_s_ = 0.0;
+  double op_t0_s_ = 0.0;  // chip time (s) at which the current operator's t = 0
+  bool guided_active_ = false;
+  std::size_t next_fault_ = 0;
+  bool fault_active_ = false;
+};
+
+}  // namespace accelcal::daemon

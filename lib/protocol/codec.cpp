@@ -1,0 +1,235 @@
+#include "protocol/codec.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <iterator>
+#include <type_traits>
+
+#include "accelcal/error.hpp"
+
+namespace accelcal::protocol {
+
+namespace {
+
+using nlohmann::json;
+
+template <typename T>
+void put_optional(json& j, const char* key, const std::optional<T>& value) {
+  if (value)
+    j[key] = *value;
+}
+
+json to_json(const Version& m) {
+  return {{"class", "VERSION"},
+          {"release", m.release},
+          {"proto_major", m.proto_major},
+          {"proto_minor", m.proto_minor}};
+}
+
+json to_json(const Status& m) {
+  json j{{"class", "STATUS"},
+         {"state", m.state},
+         {"sensor", m.sensor},
+         {"sensor_kind", m.sensor_kind},
+         {"calibrated", m.calibrated},
+         {"rate_hz", m.rate_hz},
+         {"samples", m.samples},
+         {"sensor_errors", m.sensor_errors},
+         {"sensor_resets", m.sensor_resets},
+         {"clients", m.clients}};
+  put_optional(j, "predicted_error_mg", m.predicted_error_mg);
+  put_optional(j, "calibration_created", m.calibration_created_utc);
+  put_optional(j, "message", m.message);
+  return j;
+}
+
+json to_json(const CalProgress& m) {
+  json j{{"class", "CAL_PROGRESS"},
+         {"event", m.event},
+         {"orientations", m.orientations},
+         {"min_orientations", m.min_orientations},
+         {"hold_progress", m.hold_progress}};
+  put_optional(j, "predicted_error_mg", m.predicted_error_mg);
+  put_optional(j, "target_error_mg", m.target_error_mg);
+  put_optional(j, "gravity", m.gravity);
+  put_optional(j, "next", m.next_orientation);
+  put_optional(j, "next_hint", m.next_hint);
+  put_optional(j, "elapsed_s", m.elapsed_s);
+  put_optional(j, "message", m.message);
+  return j;
+}
+
+json to_json(const CalResult& m) {
+  json j{{"class", "CAL_RESULT"}, {"accepted", m.accepted}, {"reason", m.reason}};
+  if (!m.calibration.is_null())
+    j["calibration"] = m.calibration;
+  return j;
+}
+
+json to_json(const CalibrationInfo& m) {
+  json j{{"class", "CALIBRATION"}};
+  if (!m.calibration.is_null())
+    j["calibration"] = m.calibration;
+  put_optional(j, "path", m.path);
+  return j;
+}
+
+json to_json(const Watch& m) {
+  return {{"class", "WATCH"}, {"enable", m.enable}, {"raw", m.raw}, {"binary", m.binary}};
+}
+
+json to_json(const Overflow& m) {
+  return {{"class", "OVERFLOW"}, {"dropped", m.dropped}, {"total_dropped", m.total_dropped}};
+}
+
+json to_json(const ErrorMessage& m) {
+  return {{"class", "ERROR"}, {"message", m.message}};
+}
+
+// Field access that names the class and field in its error.
+template <typename T>
+T field(const json& j, const char* cls, const char* key) {
+  const auto it = j.find(key);
+  if (it == j.end())
+    throw Error(fmt::format("{} field '{}'", cls, key), "missing");
+  try {
+    return it->get<T>();
+  } catch (const json::exception& e) {
+    throw Error(fmt::format("{} field '{}'", cls, key),
+                fmt::format("wrong type ({})", it->type_name()));
+  }
+}
+
+template <typename T>
+std::optional<T> optional_field(const json& j, const char* cls, const char* key) {
+  if (!j.contains(key))
+    return std::nullopt;
+  return field<T>(j, cls, key);
+}
+
+Sample sample_from(const json& j) {
+  Sample s;
+  s.seq = field<std::uint64_t>(j, "SAMPLE", "seq");
+  s.t_mono_ns = std::llround(field<double>(j, "SAMPLE", "t_mono") * 1e9);
+  s.time_unix_s = field<double>(j, "SAMPLE", "time");
+  s.acc_mps2 = field<Vector3>(j, "SAMPLE", "acc");
+  s.raw_g = optional_field<Vector3>(j, "SAMPLE", "raw");
+  s.temp_c = optional_field<double>(j, "SAMPLE", "temp_c");
+  s.calibrated = field<bool>(j, "SAMPLE", "calibrated");
+  return s;
+}
+
+Status status_from(const json& j) {
+  Status s;
+  s.state = field<std::string>(j, "STATUS", "state");
+  s.sensor = field<std::string>(j, "STATUS", "sensor");
+  s.sensor_kind = field<std::string>(j, "STATUS", "sensor_kind");
+  s.calibrated = field<bool>(j, "STATUS", "calibrated");
+  s.rate_hz = field<double>(j, "STATUS", "rate_hz");
+  s.samples = field<std::uint64_t>(j, "STATUS", "samples");
+  s.sensor_errors = field<std::uint64_t>(j, "STATUS", "sensor_errors");
+  s.sensor_resets = field<std::uint64_t>(j, "STATUS", "sensor_resets");
+  s.clients = field<int>(j, "STATUS", "clients");
+  s.predicted_error_mg = optional_field<double>(j, "STATUS", "predicted_error_mg");
+  s.calibration_created_utc = optional_field<std::string>(j, "STATUS", "calibration_created");
+  s.message = optional_field<std::string>(j, "STATUS", "message");
+  return s;
+}
+
+CalProgress progress_from(const json& j) {
+  constexpr const char* c = "CAL_PROGRESS";
+  CalProgress p;
+  p.event = field<std::string>(j, c, "event");
+  p.orientations = field<std::size_t>(j, c, "orientations");
+  p.min_orientations = field<std::size_t>(j, c, "min_orientations");
+  p.hold_progress = field<double>(j, c, "hold_progress");
+  p.predicted_error_mg = optional_field<double>(j, c, "predicted_error_mg");
+  p.target_error_mg = optional_field<double>(j, c, "target_error_mg");
+  p.gravity = optional_field<Vector3>(j, c, "gravity");
+  p.next_orientation = optional_field<Vector3>(j, c, "next");
+  p.next_hint = optional_field<std::string>(j, c, "next_hint");
+  p.elapsed_s = optional_field<double>(j, c, "elapsed_s");
+  p.message = optional_field<std::string>(j, c, "message");
+  return p;
+}
+
+}  // namespace
+
+void append_sample(const Sample& s, std::string& out) {
+  auto it = std::back_inserter(out);
+  const auto mono_s = s.t_mono_ns / 1'000'000'000;
+  const auto mono_frac = s.t_mono_ns % 1'000'000'000;
+  it = fmt::format_to(it,
+                      R"({{"class":"SAMPLE","seq":{},"t_mono":{}.{:09d},"time":{:.6f},)"
+                      R"("acc":[{:.6f},{:.6f},{:.6f}])",
+                      s.seq, mono_s, mono_frac, s.time_unix_s, s.acc_mps2[0], s.acc_mps2[1],
+                      s.acc_mps2[2]);
+  if (s.raw_g)
+    it = fmt::format_to(it, R"(,"raw":[{:.7f},{:.7f},{:.7f}])", (*s.raw_g)[0], (*s.raw_g)[1],
+                        (*s.raw_g)[2]);
+  if (s.temp_c && std::isfinite(*s.temp_c))
+    it = fmt::format_to(it, R"(,"temp_c":{:.2f})", *s.temp_c);
+  fmt::format_to(it,
+                 R"(,"calibrated":{}}})"
+                 "\n",
+                 s.calibrated);
+}
+
+std::string encode(const Message& message) {
+  if (const auto* sample = std::get_if<Sample>(&message)) {
+    std::string out;
+    append_sample(*sample, out);
+    return out;
+  }
+  return std::visit(
+      [](const auto& m) -> std::string {
+        using T = std::decay_t<decltype(m)>;
+        if constexpr (std::is_same_v<T, Sample>)
+          return {};  // handled above
+        else
+          return to_json(m).dump(-1, ' ', false, json::error_handler_t::replace) + "\n";
+      },
+      message);
+}
+
+Message decode(std::string_view line) {
+  while (!line.empty() && (line.back() == '\n' || line.back() == '\r'))
+    line.remove_suffix(1);
+  json j;
+  try {
+    j = json::parse(line);
+  } catch (const json::parse_error& e) {
+    throw Error(fmt::format("column {}", e.byte), "malformed JSON");
+  }
+  if (!j.is_object())
+    throw Error("column 1", "expected a JSON object");
+  const auto cls = field<std::string>(j, "object", "class");
+  if (cls == "VERSION")
+    return Version{field<std::string>(j, "VERSION", "release"),
+                   field<int>(j, "VERSION", "proto_major"),
+                   field<int>(j, "VERSION", "proto_minor")};
+  if (cls == "SAMPLE")
+    return sample_from(j);
+  if (cls == "STATUS")
+    return status_from(j);
+  if (cls == "CAL_PROGRESS")
+    return progress_from(j);
+  if (cls == "CAL_RESULT")
+    return CalResult{field<bool>(j, "CAL_RESULT", "accepted"),
+                     field<std::string>(j, "CAL_RESULT", "reason"), j.value("calibration", json())};
+  if (cls == "CALIBRATION")
+    return CalibrationInfo{j.value("calibration", json()),
+                           optional_field<std::string>(j, "CALIBRATION", "path")};
+  if (cls == "WATCH")
+    return Watch{field<bool>(j, "WATCH", "enable"), field<bool>(j, "WATCH", "raw"),
+                 field<bool>(j, "WATCH", "binary")};
+  if (cls == "OVERFLOW")
+    return Overflow{field<std::uint64_t>(j, "OVERFLOW", "dropped"),
+                    field<std::uint64_t>(j, "OVERFLOW", "total_dropped")};
+  if (cls == "ERROR")
+    return ErrorMessage{field<std::string>(j, "ERROR", "message")};
+  throw Error("field 'class'", fmt::format("unknown class \"{}\"", cls));
+}
+
+}  // namespace accelcal::protocol

@@ -1,0 +1,36 @@
+// Commands clients send, gpsd style: `?NAME;` or `?NAME={json};`, one per line.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "protocol/messages.hpp"
+
+namespace accelcal::protocol {
+
+enum class CommandKind {
+  kWatch,        // ?WATCH={"enable":true,"raw":false,"binary":false};
+  kPoll,         // ?POLL;         the latest sample
+  kStatus,       // ?STATUS;
+  kCalibrate,    // ?CALIBRATE;    start a session (privileged)
+  kFinish,       // ?FINISH;       end it and solve (privileged)
+  kCancel,       // ?CANCEL;       end it, keep the stored calibration (privileged)
+  kCalibration,  // ?CALIBRATION;  the stored calibration
+};
+
+struct Command {
+  CommandKind kind = CommandKind::kStatus;
+  Watch watch;  // only for kWatch; fields missing in the request keep these defaults
+};
+
+const char* command_name(CommandKind kind);  // "WATCH", ...
+// Whether the command changes the calibration (and so needs a privileged peer).
+bool is_control(CommandKind kind);
+
+// Parses one line without its '\n'. Throws accelcal::Error with the column and what is wrong.
+Command parse_command(std::string_view line);
+
+// The command as the line a client sends, ending in '\n'.
+std::string format_command(const Command& command);
+
+}  // namespace accelcal::protocol

@@ -1,0 +1,141 @@
+#include "protocol/connection.hpp"
+
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "accelcal/error.hpp"
+#include "protocol/binary_sample.hpp"
+#include "protocol/codec.hpp"
+
+namespace accelcal::protocol {
+
+Connection Connection::connect(const std::string& socket_path) {
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  if (socket_path.size() >= sizeof address.sun_path)
+    throw Error(socket_path, "socket path too long");
+  std::memcpy(address.sun_path, socket_path.c_str(), socket_path.size() + 1);
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd < 0)
+    throw SystemError(socket_path, "cannot create socket", errno);
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0) {
+    const int err = errno;
+    ::close(fd);
+    throw SystemError(socket_path, "cannot connect to accelcald (is it running?)", err);
+  }
+  return Connection(fd, socket_path);
+}
+
+Connection::Connection(Connection&& other) noexcept
+    : fd_(std::exchange(other.fd_, -1)),
+      path_(std::move(other.path_)),
+      buffer_(std::move(other.buffer_)) {}
+
+Connection& Connection::operator=(Connection&& other) noexcept {
+  if (this != &other) {
+    if (fd_ >= 0)
+      ::close(fd_);
+    fd_ = std::exchange(other.fd_, -1);
+    path_ = std::move(other.path_);
+    buffer_ = std::move(other.buffer_);
+  }
+  return *this;
+}
+
+Connection::~Connection() {
+  if (fd_ >= 0)
+    ::close(fd_);
+}
+
+void Connection::send(const Command& command) {
+  send_line(format_command(command));
+}
+
+void Connection::send_line(std::string_view text) {
+  while (!text.empty()) {
+    const ssize_t n = ::send(fd_, text.data(), text.size(), MSG_NOSIGNAL);
+    if (n < 0) {
+      if (errno == EINTR)
+        continue;
+      throw SystemError(path_, "cannot send to accelcald", errno);
+    }
+    text.remove_prefix(static_cast<std::size_t>(n));
+  }
+}
+
+bool Connection::fill(std::chrono::steady_clock::time_point deadline) {
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now());
+    pollfd p{fd_, POLLIN, 0};
+    const int ready = ::poll(&p, 1, static_cast<int>(std::max<long>(0, left.count())));
+    if (ready < 0) {
+      if (errno == EINTR)
+        continue;
+      throw SystemError(path_, "poll failed", errno);
+    }
+    if (ready == 0)
+      return false;
+    char chunk[16384];
+    const ssize_t n = ::recv(fd_, chunk, sizeof chunk, 0);
+    if (n < 0) {
+      if (errno == EINTR || errno == EAGAIN)
+        continue;
+      throw SystemError(path_, "cannot read from accelcald", errno);
+    }
+    if (n == 0)
+      throw Error(path_, "accelcald closed the connection");
+    buffer_.append(chunk, static_cast<std::size_t>(n));
+    return true;
+  }
+}
+
+std::optional<std::string> Connection::read_line(std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    // A binary record in front of the buffer is skipped by read_line (read() decodes it).
+    while (buffer_.size() >= sizeof(BinarySample) && buffer_[0] == kBinarySampleMagic[0])
+      buffer_.erase(0, sizeof(BinarySample));
+    if (buffer_.empty() || buffer_[0] != kBinarySampleMagic[0]) {
+      const auto newline = buffer_.find('\n');
+      if (newline != std::string::npos) {
+        std::string line = buffer_.substr(0, newline);
+        buffer_.erase(0, newline + 1);
+        return line;
+      }
+    }
+    if (!fill(deadline))
+      return std::nullopt;
+  }
+}
+
+std::optional<Message> Connection::read(std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    if (!buffer_.empty() && buffer_[0] == kBinarySampleMagic[0]) {
+      if (buffer_.size() >= sizeof(BinarySample)) {
+        auto sample = from_binary(std::as_bytes(std::span(buffer_.data(), sizeof(BinarySample))));
+        buffer_.erase(0, sizeof(BinarySample));
+        if (sample)
+          return Message{*sample};
+        throw Error(path_, "corrupt binary sample record");
+      }
+    } else {
+      const auto newline = buffer_.find('\n');
+      if (newline != std::string::npos) {
+        const std::string line = buffer_.substr(0, newline);
+        buffer_.erase(0, newline + 1);
+        return decode(line);
+      }
+    }
+    if (!fill(deadline))
+      return std::nullopt;
+  }
+}
+
+}  // namespace accelcal::protocol

@@ -1,0 +1,108 @@
+// The objects accelcald sends on its socket, one struct per "class" (docs/protocol.md has the
+// table of every field). A field that has no value is left out of the JSON, never null: the
+// std::optional members say which fields those are.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <variant>
+
+namespace accelcal::protocol {
+
+// Bumped: major on an incompatible change, minor when fields or classes are added.
+inline constexpr int kProtocolMajor = 1;
+inline constexpr int kProtocolMinor = 0;
+
+using Vector3 = std::array<double, 3>;
+
+// Sent once on connect.
+struct Version {
+  std::string release;  // accelcald's version, e.g. "0.1.0"
+  int proto_major = kProtocolMajor;
+  int proto_minor = kProtocolMinor;
+};
+
+// One accelerometer reading.
+struct Sample {
+  std::uint64_t seq = 0;         // driver sequence number; gaps mean samples lost at the sensor
+  std::int64_t t_mono_ns = 0;    // CLOCK_MONOTONIC of acquisition, ns
+  double time_unix_s = 0.0;      // wall clock of acquisition, s since 1970
+  Vector3 acc_mps2{};            // corrected acceleration (nominal scale when uncalibrated)
+  std::optional<Vector3> raw_g;  // the driver's reading in nominal g (only for WATCH raw)
+  std::optional<double> temp_c;
+  bool calibrated = false;  // false: acc uses the nominal scale, no stored calibration
+};
+
+// The daemon's state, answered to ?STATUS; and sent to watchers on every change.
+struct Status {
+  std::string state;        // "streaming", "calibrating", "solving"
+  std::string sensor;       // "ok", "starting", "lost"
+  std::string sensor_kind;  // "mpu6050", "sim"
+  bool calibrated = false;
+  double rate_hz = 0.0;  // configured output data rate
+  std::uint64_t samples = 0;
+  std::uint64_t sensor_errors = 0;  // failed bus transfers since start
+  std::uint64_t sensor_resets = 0;  // times the driver had to reconfigure the chip
+  int clients = 0;
+  std::optional<double> predicted_error_mg;  // of the stored calibration
+  std::optional<std::string> calibration_created_utc;
+  std::optional<std::string> message;  // last notable event, human readable
+};
+
+// Progress of a running calibration session.
+struct CalProgress {
+  // "started", "orientation" (a new distinct one), "hold" (progress of the current still
+  // hold), "solution" (a running result), "solving" (final solve started), "notice"
+  std::string event;
+  std::size_t orientations = 0;  // distinct orientations collected
+  std::size_t min_orientations = 3;
+  double hold_progress = 0.0;                // 0..1 of the current still hold needed for a segment
+  std::optional<double> predicted_error_mg;  // of the running solution
+  std::optional<double> target_error_mg;
+  std::optional<Vector3> gravity;           // direction of the latest orientation, unit
+  std::optional<Vector3> next_orientation;  // gravity direction to hold next, unit
+  std::optional<std::string> next_hint;     // the same as words ("+X up, tilt toward -Y")
+  std::optional<double> elapsed_s;
+  std::optional<std::string> message;
+};
+
+// The end of a session: the calibration (file schema) and whether it replaced the stored one.
+struct CalResult {
+  bool accepted = false;
+  std::string reason;          // why rejected, or "stored" / "cancelled" / ...
+  nlohmann::json calibration;  // the calibration file's JSON; null (left out) when none
+};
+
+// The stored calibration, answered to ?CALIBRATION;.
+struct CalibrationInfo {
+  nlohmann::json calibration;  // null (left out) when none is stored
+  std::optional<std::string> path;
+};
+
+// The client's watch settings, echoed after ?WATCH.
+struct Watch {
+  bool enable = false;
+  bool raw = false;     // include the driver reading (raw_g) in SAMPLE
+  bool binary = false;  // samples as binary records (binary_sample.hpp) instead of JSON
+};
+
+// The client did not read fast enough: `dropped` samples were discarded since the last notice.
+struct Overflow {
+  std::uint64_t dropped = 0;
+  std::uint64_t total_dropped = 0;
+};
+
+struct ErrorMessage {
+  std::string message;
+};
+
+using Message = std::variant<Version, Sample, Status, CalProgress, CalResult, CalibrationInfo,
+                             Watch, Overflow, ErrorMessage>;
+
+// The "class" string of each message type, e.g. "CAL_PROGRESS".
+const char* class_name(const Message& message);
+
+}  // namespace accelcal::protocol

@@ -1,0 +1,198 @@
+#include "commands.hpp"
+
+#include <fmt/format.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <optional>
+
+#include "accelcal/error.hpp"
+#include "format.hpp"
+#include "io/sample_writer.hpp"
+#include "protocol/codec.hpp"
+#include "protocol/command.hpp"
+#include "protocol/connection.hpp"
+
+namespace accelcal::accelctl {
+
+namespace {
+
+using namespace std::chrono_literals;
+using protocol::Command;
+using protocol::CommandKind;
+using protocol::Connection;
+
+std::atomic<bool> g_interrupted{false};
+
+void on_sigint(int) {
+  g_interrupted = true;
+}
+
+void catch_interrupts() {
+  struct sigaction sa {};
+  sa.sa_handler = on_sigint;  // no SA_RESTART: poll() returns EINTR and the loops look
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+Connection connect(const Common& c) {
+  Connection connection = Connection::connect(c.socket_path);
+  // The daemon greets with VERSION; anything else first means this is not accelcald.
+  auto version = connection.read_until<protocol::Version>(c.timeout);
+  if (!version)
+    throw Error(c.socket_path, "no VERSION greeting: is this accelcald's socket?");
+  return connection;
+}
+
+Command command(CommandKind kind) {
+  Command cmd;
+  cmd.kind = kind;
+  return cmd;
+}
+
+Command watch_command(bool raw, bool binary) {
+  Command cmd = command(CommandKind::kWatch);
+  cmd.watch = {true, raw, binary};
+  return cmd;
+}
+
+// The reply to a command: the first object of class T, or an ERROR (thrown).
+template <typename T>
+T reply(Connection& connection, const Common& c) {
+  const auto deadline = std::chrono::steady_clock::now() + c.timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    auto message = connection.read(std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now()));
+    if (!message)
+      break;
+    if (auto* error = std::get_if<protocol::ErrorMessage>(&*message))
+      throw Error("accelcald", error->message);
+    if (auto* wanted = std::get_if<T>(&*message))
+      return std::move(*wanted);
+  }
+  throw Error(c.socket_path, "no reply from accelcald within the timeout");
+}
+
+}  // namespace
+
+int cmd_status(const Common& c) {
+  Connection connection = connect(c);
+  connection.send(command(CommandKind::kStatus));
+  const protocol::Status status = reply<protocol::Status>(connection, c);
+  std::cout << (c.json ? protocol::encode(status) : format_status(status));
+  return kExitOk;
+}
+
+int cmd_watch(const Common& c, bool raw, bool binary, std::uint64_t count) {
+  catch_interrupts();
+  Connection connection = connect(c);
+  connection.send(watch_command(raw, binary));
+  std::uint64_t seen = 0;
+  while (!g_interrupted && (count == 0 || seen < count)) {
+    std::optional<protocol::Message> message;
+    try {
+      message = connection.read(500ms);
+    } catch (const SystemError& e) {
+      if (g_interrupted)
+        break;
+      throw;
+    }
+    if (!message)
+      continue;
+    if (auto* sample = std::get_if<protocol::Sample>(&*message)) {
+      ++seen;
+      std::cout << (c.json ? protocol::encode(*sample) : format_sample(*sample) + "\n");
+    } else if (c.json) {
+      std::cout << protocol::encode(*message);
+    } else if (auto* status = std::get_if<protocol::Status>(&*message)) {
+      if (status->message)
+        std::cout << "# " << status->state << ", sensor " << status->sensor << ": "
+                  << *status->message << "\n";
+    } else if (auto* progress = std::get_if<protocol::CalProgress>(&*message)) {
+      if (progress->event != "hold")
+        std::cout << "# " << format_progress(*progress) << "\n";
+    } else if (auto* overflow = std::get_if<protocol::Overflow>(&*message)) {
+      std::cout << "# " << overflow->dropped << " samples dropped (reading too slowly)\n";
+    } else if (auto* result = std::get_if<protocol::CalResult>(&*message)) {
+      std::cout << "# calibration " << (result->accepted ? "accepted" : "not accepted") << ": "
+                << result->reason << "\n";
+    }
+    std::cout.flush();
+  }
+  return g_interrupted ? kExitInterrupted : kExitOk;
+}
+
+int cmd_control(const Common& c, const std::string& name) {
+  Connection connection = connect(c);
+  connection.send_line("?" + name + ";\n");
+  const protocol::Status status = reply<protocol::Status>(connection, c);
+  std::cout << "accelctl: " << name << " done; now " << status.state << "\n";
+  return kExitOk;
+}
+
+int cmd_show(const Common& c) {
+  Connection connection = connect(c);
+  connection.send(command(CommandKind::kCalibration));
+  const protocol::CalibrationInfo info = reply<protocol::CalibrationInfo>(connection, c);
+  if (c.json) {
+    if (info.calibration.is_null())
+      throw Error("accelcald", "no calibration stored");
+    std::cout << info.calibration.dump(2) << "\n";
+    return kExitOk;
+  }
+  if (info.path)
+    std::cout << "file:       " << *info.path << "\n";
+  std::cout << format_calibration(info.calibration);
+  return info.calibration.is_null() ? kExitFailure : kExitOk;
+}
+
+int cmd_record(const Common& c, const std::string& file, std::uint64_t count, double duration_s) {
+  catch_interrupts();
+  std::ofstream file_out;
+  std::ostream* out = &std::cout;
+  if (file != "-") {
+    file_out.open(file);
+    if (!file_out)
+      throw SystemError(file, "cannot open for writing", errno);
+    out = &file_out;
+  }
+  Connection connection = connect(c);
+  connection.send(watch_command(true, false));
+  io::SampleWriter writer(*out, {.with_temperature = true,
+                                 .units = InputUnits::kG,
+                                 .comment = "recorded by accelctl from " + c.socket_path});
+  std::optional<std::int64_t> first_ns;
+  while (!g_interrupted && (count == 0 || writer.written() < count)) {
+    std::optional<protocol::Message> message;
+    try {
+      message = connection.read(500ms);
+    } catch (const SystemError&) {
+      if (g_interrupted)
+        break;
+      throw;
+    }
+    if (!message)
+      continue;
+    const auto* sample = std::get_if<protocol::Sample>(&*message);
+    if (sample == nullptr || !sample->raw_g)
+      continue;
+    if (!first_ns)
+      first_ns = sample->t_mono_ns;
+    if (duration_s > 0.0 && static_cast<double>(sample->t_mono_ns - *first_ns) * 1e-9 > duration_s)
+      break;
+    Sample s;
+    s.t_s = static_cast<double>(sample->t_mono_ns) * 1e-9;
+    s.v = Eigen::Vector3d((*sample->raw_g)[0], (*sample->raw_g)[1], (*sample->raw_g)[2]);
+    s.temp_c = sample->temp_c.value_or(std::nan(""));
+    writer.write(s);
+  }
+  writer.flush();
+  std::cerr << "accelctl: " << writer.written() << " samples written to " << file << "\n";
+  return kExitOk;
+}
+
+}  // namespace accelcal::accelctl

@@ -1,0 +1,29 @@
+// accelctl's subcommands, one function each; they return the exit status.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+
+namespace accelcal::accelctl {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;  // no daemon, connection lost, refused command
+inline constexpr int kExitUsage = 2;
+inline constexpr int kExitRejected = 3;  // calibrate: the result was not accepted
+inline constexpr int kExitInterrupted = 130;
+
+struct Common {
+  std::string socket_path;
+  std::chrono::milliseconds timeout{5000};  // for replies (not for watch / calibrate)
+  bool json = false;
+};
+
+int cmd_status(const Common& c);
+int cmd_watch(const Common& c, bool raw, bool binary, std::uint64_t count);
+int cmd_calibrate(const Common& c, bool start, double max_wait_s);
+int cmd_control(const Common& c, const std::string& command);  // "FINISH", "CANCEL", "CALIBRATE"
+int cmd_show(const Common& c);
+int cmd_record(const Common& c, const std::string& file, std::uint64_t count, double duration_s);
+
+}  // namespace accelcal::accelctl

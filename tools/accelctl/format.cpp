@@ -1,0 +1,106 @@
+#include "format.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace accelcal::accelctl {
+
+std::string format_status(const protocol::Status& s) {
+  std::string out = fmt::format(
+      "state:        {}\nsensor:       {} ({}), {:.0f} Hz, {} samples, {} bus errors, {} resets\n"
+      "calibration:  {}\nclients:      {}\n",
+      s.state, s.sensor, s.sensor_kind, s.rate_hz, s.samples, s.sensor_errors, s.sensor_resets,
+      s.calibrated
+          ? fmt::format("stored (created {}, predicted error {:.2f} mg)",
+                        s.calibration_created_utc.value_or("?"),
+                        s.predicted_error_mg.value_or(std::numeric_limits<double>::quiet_NaN()))
+          : std::string("none (samples use the nominal scale)"),
+      s.clients);
+  if (s.message)
+    out += "last message: " + *s.message + "\n";
+  return out;
+}
+
+std::string format_sample(const protocol::Sample& s) {
+  const auto& a = s.acc_mps2;
+  const double norm = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+  std::string out =
+      fmt::format("{:>8} {:.6f}  acc {:+9.5f} {:+9.5f} {:+9.5f} m/s^2  |a| {:8.5f}", s.seq,
+                  static_cast<double>(s.t_mono_ns) * 1e-9, a[0], a[1], a[2], norm);
+  if (s.raw_g)
+    out +=
+        fmt::format("  raw {:+.5f} {:+.5f} {:+.5f} g", (*s.raw_g)[0], (*s.raw_g)[1], (*s.raw_g)[2]);
+  if (s.temp_c)
+    out += fmt::format("  {:.1f} C", *s.temp_c);
+  out += s.calibrated ? "" : "  (uncalibrated)";
+  return out;
+}
+
+std::string progress_bar(double fraction, int width) {
+  const int filled = std::clamp(static_cast<int>(std::lround(fraction * width)), 0, width);
+  return "[" + std::string(static_cast<std::size_t>(filled), '#') +
+         std::string(static_cast<std::size_t>(width - filled), '.') + "]";
+}
+
+double angle_deg(const protocol::Vector3& a, const protocol::Vector3& b) {
+  const double na = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+  const double nb = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+  if (na == 0.0 || nb == 0.0)
+    return std::numeric_limits<double>::quiet_NaN();
+  const double c = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / (na * nb);
+  return std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+std::string format_progress(const protocol::CalProgress& p) {
+  std::string out =
+      fmt::format("{:<11} orientations {}/{}", p.event, p.orientations, p.min_orientations);
+  if (p.predicted_error_mg)
+    out += fmt::format("  predicted {:.2f} mg", *p.predicted_error_mg);
+  if (p.target_error_mg)
+    out += fmt::format(" (target {:.2f})", *p.target_error_mg);
+  if (p.next_hint)
+    out += "  next: " + *p.next_hint;
+  if (p.message)
+    out += "  - " + *p.message;
+  return out;
+}
+
+std::string format_calibration(const nlohmann::json& c) {
+  if (c.is_null())
+    return "no calibration stored\n";
+  std::string out;
+  out +=
+      fmt::format("model:      {}   input units: {}   gravity: {} m/s^2\n", c.value("model", "?"),
+                  c.value("input_units", "?"), c.value("gravity_mps2", 0.0));
+  if (c.contains("matrix")) {
+    out += "matrix M:   (a = M (p - b), m/s^2 per input unit)\n";
+    for (const auto& row : c["matrix"]) {
+      out += "           ";
+      for (const auto& v : row)
+        out += fmt::format(" {:+12.6f}", v.get<double>());
+      out += "\n";
+    }
+  }
+  if (c.contains("bias")) {
+    out += "bias b:    ";
+    for (const auto& v : c["bias"])
+      out += fmt::format(" {:+12.6f}", v.get<double>());
+    out += "\n";
+  }
+  if (c.contains("quality")) {
+    const auto& q = c["quality"];
+    out += fmt::format(
+        "quality:    predicted RMS error {:.3f} mg, residual RMS {:.3f} mg (max {:.3f}), "
+        "{} orientations, converged: {}\n",
+        q.value("predicted_rms_error_mg", std::numeric_limits<double>::quiet_NaN()),
+        q.value("residual_rms_mg", 0.0), q.value("residual_max_mg", 0.0),
+        q.value("orientations", 0), q.value("converged", false) ? "yes" : "no");
+  }
+  out += fmt::format("created:    {}\n", c.value("created_utc", "?"));
+  return out;
+}
+
+}  // namespace accelcal::accelctl

@@ -1,0 +1,85 @@
+// accelctl: talks to accelcald over its Unix socket (docs/protocol.md).
+#include <CLI/CLI.hpp>
+#include <cstdlib>
+#include <exception>
+#include <iostream>
+
+#include "accelcal/error.hpp"
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  using namespace accelcal::accelctl;
+  CLI::App app{"accelctl: status, samples and calibration of accelcald"};
+  app.require_subcommand(1);
+  Common common;
+  const char* env_socket = std::getenv("ACCELCAL_SOCKET");
+  common.socket_path = env_socket ? env_socket : "/run/accelcald/accelcald.sock";
+  app.add_option("-s,--socket", common.socket_path, "accelcald's socket ($ACCELCAL_SOCKET)")
+      ->capture_default_str();
+  double timeout_s = 5.0;
+  app.add_option("--timeout", timeout_s, "seconds to wait for a reply")->capture_default_str();
+  app.footer("Exit status: 0 ok, 1 failure or refused, 2 usage, 3 calibration rejected.");
+
+  auto* status = app.add_subcommand("status", "the daemon's state, sensor and calibration");
+  status->add_flag("--json", common.json, "print the STATUS object");
+
+  bool raw = false, binary = false;
+  std::uint64_t count = 0;
+  auto* watch = app.add_subcommand("watch", "print samples as they come");
+  watch->add_flag("--raw", raw, "also the driver's reading in g");
+  watch->add_flag("--json", common.json, "print the objects as they come");
+  watch->add_flag("--binary", binary, "use the compact binary stream");
+  watch->add_option("-n,--count", count, "stop after N samples (0: until interrupted)");
+
+  bool no_start = false;
+  double max_wait_s = 3600.0;
+  auto* calibrate = app.add_subcommand(
+      "calibrate", "run a calibration session interactively (joins a running one)");
+  calibrate->add_flag("--json", common.json, "print the final CAL_RESULT object only");
+  calibrate->add_flag("--attach", no_start, "do not start a session: follow the running one");
+  calibrate->add_option("--max-wait", max_wait_s, "give up after this many seconds");
+
+  auto* finish = app.add_subcommand("finish", "end the running session and solve");
+  auto* cancel = app.add_subcommand("cancel", "end the running session, keep the stored one");
+
+  auto* show = app.add_subcommand("show", "the stored calibration");
+  show->add_flag("--json", common.json, "print the calibration file's JSON");
+
+  std::string file;
+  double duration_s = 0.0;
+  auto* record =
+      app.add_subcommand("record", "write samples (raw, in g) as CSV for accelcal solve");
+  record->add_option("file", file, "output CSV ('-' for stdout)")->required();
+  record->add_option("-n,--count", count, "stop after N samples");
+  record->add_option("-d,--duration", duration_s, "stop after this many seconds");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  }
+  common.timeout = std::chrono::milliseconds(static_cast<long>(timeout_s * 1000));
+  try {
+    if (status->parsed())
+      return cmd_status(common);
+    if (watch->parsed())
+      return cmd_watch(common, raw, binary, count);
+    if (calibrate->parsed())
+      return cmd_calibrate(common, !no_start, max_wait_s);
+    if (finish->parsed())
+      return cmd_control(common, "FINISH");
+    if (cancel->parsed())
+      return cmd_control(common, "CANCEL");
+    if (show->parsed())
+      return cmd_show(common);
+    if (record->parsed())
+      return cmd_record(common, file, count, duration_s);
+  } catch (const accelcal::Error& e) {
+    std::cerr << "accelctl: " << e.what() << '\n';
+    return kExitFailure;
+  } catch (const std::exception& e) {
+    std::cerr << "accelctl: internal error: " << e.what() << '\n';
+    return kExitFailure;
+  }
+  return kExitUsage;
+}
