@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <memory>
 #include <numbers>
 #include <optional>
@@ -141,6 +142,15 @@ Pass run_pass(ParamVector& theta, const std::vector<Hold>& holds, const std::vec
   return pass;
 }
 
+std::string utc_now_iso8601() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
 // Distinct orientations among the active holds: greedy clustering of corrected directions.
 std::size_t count_distinct(const ParamVector& theta, const std::vector<Hold>& holds,
                            double angle_deg) {
@@ -167,6 +177,7 @@ SolveResult solve(const std::vector<Orientation>& orientations, const SolverOpti
   cal.model = o.model;
   cal.input_units = o.units;
   cal.gravity_mps2 = o.gravity_mps2;
+  cal.created_utc = utc_now_iso8601();
 
   // Screen the input: every orientation gets a record, bad ones a reason.
   std::vector<Hold> holds;
