@@ -32,7 +32,7 @@ struct DetectorOptions {
   double window_s = 0.2;    // block length; a block also has at least min_block_samples
   std::size_t min_block_samples = 8;
   double edge_trim_s = 0.2;       // dropped at each end of a hold (rounded up to whole blocks)
-  double threshold_factor = 4.0;  // block variance / noise floor above which the block moves
+  double threshold_factor = 6.0;  // block variance / noise floor above which the block moves
   double step_factor = 8.0;       // mean step between blocks / its noise-predicted size (chi2(3)/3)
   // The step test counts a block as at most this many samples. At high rates block means are so
   // precise that a hand's slow wobble (~1 deg/s) would look like motion; the cap keeps the test

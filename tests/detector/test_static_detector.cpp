@@ -56,8 +56,9 @@ double boundary_tolerance(const DetectorOptions& o) {
 // Checks that every segment lies inside one true still interval and that every interval long
 // enough to survive trimming has exactly one segment, with boundaries within tolerance.
 void expect_matches_truth(const std::vector<Segment>& segments,
-                          const std::vector<sim::StillInterval>& truth, const DetectorOptions& o) {
-  const double tol = boundary_tolerance(o);
+                          const std::vector<sim::StillInterval>& truth, const DetectorOptions& o,
+                          double extra_tolerance_s = 0.0) {
+  const double tol = boundary_tolerance(o) + extra_tolerance_s;
   const double slack = 0.02;  // one sample at 100 Hz and rounding
   for (const Segment& seg : segments) {
     bool inside = false;
@@ -103,6 +104,36 @@ TEST(StaticDetector, HandTremorStillCountsAsStatic) {
   const std::vector<Segment> segments = detect(s.samples);
   EXPECT_EQ(segments.size(), s.truth.size());
   expect_matches_truth(segments, s.truth, {});
+}
+
+TEST(StaticDetector, HandHeldHoldsAfterAQuietTableStart) {
+  // The daemon's usual session: the sensor lies on the table (the floor learns table noise),
+  // then the operator picks it up; 5 mg of tremor on 3.5 mg of noise triples the variance.
+  sim::OperatorScript table;
+  table.poses = sim::poses_from_directions({Eigen::Vector3d::UnitZ()}, 60.0);
+  std::vector<Sample> samples = simulate(table).samples;
+  sim::OperatorScript hand = random_script(23, 20);
+  hand.motion = sim::MotionOptions::hand_held();
+  hand.motion.tremor_g = 0.005;
+  sim::SamplingOptions later;
+  later.t0_s = samples.back().t_s + 0.01;
+  later.seed = 99;
+  sim::SimulatedAccelerometer acc(sim::Operator(hand),
+                                  sim::SensorModel(sim::random_mpu6050_error(23)), later);
+  const std::vector<Sample> held = acc.generate_all();
+  samples.insert(samples.end(), held.begin(), held.end());
+  std::vector<sim::StillInterval> truth = acc.op().still_intervals();
+  for (sim::StillInterval& s : truth) {
+    s.start_t_s += later.t0_s;
+    s.end_t_s += later.t0_s;
+  }
+  std::vector<Segment> segments = detect(samples);
+  ASSERT_FALSE(segments.empty());
+  EXPECT_LT(segments.front().end_t_s, later.t0_s);  // the table hold
+  segments.erase(segments.begin());
+  EXPECT_EQ(segments.size(), truth.size());
+  // Tremor this strong sits near the threshold, so an edge block may fail: one more window.
+  expect_matches_truth(segments, truth, {}, DetectorOptions{}.window_s);
 }
 
 TEST(StaticDetector, HandWobbleAtOneKilohertzStillCountsAsStatic) {
