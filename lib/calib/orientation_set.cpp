@@ -176,6 +176,14 @@ std::vector<Orientation> OrientationSet::accepted() const {
   return out;
 }
 
+std::vector<std::size_t> OrientationSet::accepted_indices() const {
+  std::vector<std::size_t> out;
+  for (std::size_t j = 0; j < orientations_.size(); ++j)
+    if (!rejected(j))
+      out.push_back(j);
+  return out;
+}
+
 std::size_t OrientationSet::accepted_count() const {
   std::size_t n = 0;
   for (std::size_t j = 0; j < orientations_.size(); ++j)

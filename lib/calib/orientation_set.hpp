@@ -53,6 +53,8 @@ class OrientationSet {
   // The ones not rejected (what the solver should use), and how many there are.
   std::vector<Orientation> accepted() const;
   std::size_t accepted_count() const;
+  // Indices (into orientations()) of the accepted ones, in the order accepted() gives them.
+  std::vector<std::size_t> accepted_indices() const;
 
   // The solver rejects an orientation (bad residual, saturated...). The mark sits on its
   // segments, so it survives re-clustering; a later segment revisiting the orientation is not
@@ -69,7 +71,12 @@ class OrientationSet {
   // Unit gravity direction of an orientation relative to the centre.
   Eigen::Vector3d direction(std::size_t index) const;
 
+  // Every segment added (and kept: empty or non-finite ones are not), in order, and the
+  // orientation each belongs to now (re-clustering may renumber orientations).
   const std::vector<Segment>& segments() const { return segments_; }
+  std::size_t orientation_of(std::size_t segment_index) const {
+    return marks_.at(segment_index).orientation;
+  }
   void clear();
 
  private:

@@ -82,7 +82,9 @@ TEST(OrientationSet, RejectionsSurviveReclusteringAndYieldToNewData) {
   EXPECT_FALSE(set.rejected(1));
   EXPECT_EQ(set.reject_reason(1), "");
   EXPECT_THROW(set.reject(5, "x"), Error);
+  EXPECT_EQ(set.orientation_of(2), 1u);
   set.reject(0, "bad");
+  EXPECT_EQ(set.accepted_indices(), std::vector<std::size_t>{1});
   set.clear_rejections();
   EXPECT_EQ(set.accepted_count(), 2u);
 }
@@ -132,6 +134,10 @@ TEST(OrientationSet, AutoCentreSeparatesPosesInRawCounts) {
   EXPECT_LT((*set.centre() - acc.truth().bias).norm(), 0.01 * 16384.0);
   for (const Orientation& orientation : set.orientations())
     EXPECT_EQ(orientation.segments, 2u);
+  // Each revisit belongs to the same orientation as its first visit.
+  ASSERT_EQ(set.segments().size(), dirs.size());
+  for (std::size_t i = 0; i < distinct; ++i)
+    EXPECT_EQ(set.orientation_of(i), set.orientation_of(i + distinct));
 }
 
 TEST(OrientationSet, GivenCentreAndReclustering) {
