@@ -153,6 +153,7 @@ SampleFile parse_samples(std::string_view text, const std::string& source) {
   file.source = source;
   // About 40 characters per line in typical files; one reservation avoids most regrowth.
   file.samples.reserve(text.size() / 40 + 16);
+  file.lines.reserve(text.size() / 40 + 16);
   std::size_t expected = 0;  // columns per line, fixed by the header or the first data line
   std::size_t expected_line = 0;
   bool header_allowed = true;
@@ -212,6 +213,7 @@ SampleFile parse_samples(std::string_view text, const std::string& source) {
     s.v = Eigen::Vector3d(v[1], v[2], v[3]);
     if (expected == kMaxColumns)
       s.temp_c = v[4];
+    file.lines.push_back(c.line);
   }
   if (file.samples.empty()) {
     throw FormatError(source, "",

@@ -1,0 +1,70 @@
+// accelcal apply: a recording corrected with a calibration, as CSV in m/s^2.
+#include <fmt/format.h>
+
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "calib/corrector.hpp"
+#include "cmd_pipeline.hpp"
+#include "command.hpp"
+#include "io/calibration_file.hpp"
+#include "io/format_error.hpp"
+#include "io/sample_reader.hpp"
+#include "io/sample_writer.hpp"
+
+namespace accelcal::tool {
+namespace {
+
+struct ApplyArgs {
+  std::string calibration;
+  std::string input;
+  std::string output;
+};
+
+int run_apply(const ApplyArgs& a) {
+  const Calibration cal = io::load_calibration(a.calibration);
+  io::SampleFile file = io::read_samples(a.input);
+  if (file.units && *file.units != cal.input_units) {
+    throw io::FormatError(
+        file.source, "",
+        fmt::format("the samples are in {} but {} corrects readings in {}", to_string(*file.units),
+                    a.calibration, to_string(cal.input_units)));
+  }
+  const calib::Corrector corrector(cal);
+  std::ofstream out_file;
+  if (!a.output.empty()) {
+    out_file.open(a.output, std::ios::binary | std::ios::trunc);
+    if (!out_file)
+      throw SystemError(a.output, "cannot create", errno);
+  }
+  std::ostream& out = a.output.empty() ? std::cout : out_file;
+  io::SampleWriterOptions wopt;
+  wopt.with_temperature = file.has_temperature;
+  wopt.units = InputUnits::kMps2;
+  wopt.comment = "corrected with " + a.calibration + " (a = M (p - b), m/s^2)";
+  io::SampleWriter writer(out, wopt);
+  for (Sample& s : file.samples) {
+    s.v = corrector.apply(s.v);
+    writer.write(s);
+  }
+  writer.flush();
+  if (!out)
+    throw SystemError(a.output.empty() ? "<stdout>" : a.output, "cannot write", errno);
+  return kExitOk;
+}
+
+const bool registered = register_command({
+    "apply",
+    "Correct a recording with a calibration: CSV in m/s^2 on stdout",
+    [](CLI::App& sub) -> std::function<int()> {
+      auto a = std::make_shared<ApplyArgs>();
+      sub.add_option("-c,--calibration", a->calibration, "calibration JSON")->required();
+      sub.add_option("FILE", a->input, "samples, or - for stdin")->required();
+      sub.add_option("-o,--output", a->output, "write here instead of stdout");
+      return [a] { return run_reporting_bad_input([&] { return run_apply(*a); }); };
+    },
+});
+
+}  // namespace
+}  // namespace accelcal::tool
