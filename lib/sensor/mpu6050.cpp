@@ -113,8 +113,11 @@ Mpu6050::Mpu6050(I2cBus& bus, const Mpu6050Config& config) : bus_(&bus), config_
     const std::int64_t fill_ns =
         static_cast<std::int64_t>(mr::kFifoSizeBytes / frame_bytes_) * period_ns_;
     poll_interval_ns_ = std::clamp<std::int64_t>(fill_ns / 4, period_ns_, 20'000'000);
+  } else if (config.require_data_ready) {
+    // Twice per period: a sample is lost only if a wake-up is more than half a period late.
+    poll_interval_ns_ = period_ns_ / 2;
   } else {
-    poll_interval_ns_ = period_ns_;
+    poll_interval_ns_ = period_ns_;  // every poll is a sample: poll at the rate
   }
 
   namespace p1 = mr::pwr_mgmt_1;
@@ -351,12 +354,14 @@ PollStatus Mpu6050::transfer_failed(std::int64_t now_ns) {
     enter(DriverState::kReset, now_ns);
     return PollStatus::kRecovering;
   }
-  next_poll_ns_ = now_ns + poll_interval_ns_;
   return PollStatus::kBusError;
 }
 
 PollStatus Mpu6050::step_read(std::vector<RawSample>& out, std::int64_t now_ns) {
-  next_poll_ns_ = now_ns + poll_interval_ns_;
+  // Keep to a fixed grid so a late wake-up does not push every later poll back (in register
+  // mode each late poll would lose a sample); start a new grid when a whole interval behind.
+  const std::int64_t on_grid = next_poll_ns_ + poll_interval_ns_;
+  next_poll_ns_ = on_grid > now_ns ? on_grid : now_ns + poll_interval_ns_;
   const int failures_before = consecutive_failures_;
   if (config_.register_check_interval_ns > 0 && now_ns >= next_check_ns_) {
     next_check_ns_ = now_ns + config_.register_check_interval_ns;
@@ -449,16 +454,20 @@ PollStatus Mpu6050::read_registers(std::vector<RawSample>& out, std::int64_t now
   const bool ready = (burst[0] & mr::int_status::DATA_RDY_INT) != 0;
   if (config_.require_data_ready && !ready)
     return PollStatus::kNoData;
+  // Data-ready came within the last poll interval: the sample is about half of it old.
+  const std::int64_t estimate_ns = now_ns - poll_interval_ns_ / 2;
   if (last_sample_ns_) {
-    // A gap of more than 1.5 periods means data-ready came and went unseen.
-    const std::int64_t gap = now_ns - *last_sample_ns_;
-    if (2 * gap > 3 * period_ns_) {
-      const auto lost = static_cast<std::uint64_t>((gap + period_ns_ / 2) / period_ns_ - 1);
-      counters_.dropped_samples += lost;
-      next_seq_ += lost;
+    // Consecutive samples are one period apart (the raw estimates to within a poll interval);
+    // a gap that rounds to n > 1 periods means n - 1 data-ready flags came and went unseen.
+    const std::int64_t gap = estimate_ns - last_estimate_ns_;
+    const std::int64_t periods = (gap + period_ns_ / 2) / period_ns_;
+    if (periods > 1) {
+      counters_.dropped_samples += static_cast<std::uint64_t>(periods - 1);
+      next_seq_ += static_cast<std::uint64_t>(periods - 1);
     }
   }
-  emit(out, burst.data() + 1, now_ns - period_ns_ / 2);  // data-ready came within a period
+  last_estimate_ns_ = estimate_ns;
+  emit(out, burst.data() + 1, estimate_ns);
   return PollStatus::kSamples;
 }
 

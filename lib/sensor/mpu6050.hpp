@@ -33,8 +33,9 @@ struct Mpu6050Config {
   std::optional<int> dlpf_cfg{};  // CONFIG.DLPF_CFG 1..6; default: the widest band below rate/2
   bool use_fifo = true;    // false: register mode, one 15-byte read from INT_STATUS per sample
   bool fifo_gyro = false;  // FIFO frames with gyro (14 bytes) instead of accel + temp (8 bytes)
-  // Register mode: take a sample only when INT_STATUS.DATA_RDY_INT is set. false reads the data
-  // registers every poll (for a register file that has no data-ready logic, e.g. i2c-stub).
+  // Register mode: take a sample only when INT_STATUS.DATA_RDY_INT is set (polled twice per
+  // period). false reads the data registers once per period and takes each read as a sample
+  // (for a register file that has no data-ready logic, e.g. i2c-stub).
   bool require_data_ready = true;
   std::int64_t poll_interval_ns = 0;  // 0: chosen from the rate (see poll_interval_ns())
   std::int64_t register_check_interval_ns = 100'000'000;  // one table row per interval; 0 off
@@ -165,6 +166,7 @@ class Mpu6050 {
   std::uint64_t next_seq_ = 0;
   std::optional<std::int64_t> last_sample_ns_;  // in this run (since the last CONFIGURE)
   std::int64_t last_data_ns_ = 0;               // last new sample, or entry into READ
+  std::int64_t last_estimate_ns_ = 0;           // register mode: unfiltered time of the last
   std::int64_t last_change_ns_ = 0;             // last time the accel counts changed
   std::array<std::int16_t, 3> last_accel_{};
   std::uint8_t last_who_am_i_ = 0;

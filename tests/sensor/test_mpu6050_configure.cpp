@@ -59,6 +59,20 @@ TEST(Mpu6050Configure, RegisterModeUsesDataReady) {
   EXPECT_TRUE(rig.samples.back().has_gyro);
 }
 
+TEST(Mpu6050Configure, RegisterModeCountsMissedDataReady) {
+  Rig rig({.rate_hz = 100, .use_fifo = false});
+  ASSERT_TRUE(rig.start());
+  rig.run_for(500 * kMs);
+  const std::uint64_t seq_before = rig.samples.back().seq;
+  const std::size_t before = rig.samples.size();
+  rig.clock.advance(40 * kMs);  // the loop sleeps through four sample periods
+  rig.run_for(500 * kMs);
+  const std::uint64_t dropped = rig.driver.counters().dropped_samples;
+  EXPECT_GE(dropped, 3u);
+  EXPECT_LE(dropped, 4u);
+  EXPECT_EQ(rig.samples[before].seq, seq_before + 1 + dropped);
+}
+
 TEST(Mpu6050Configure, RealisedRateIsTheNearestDivider) {
   for (int rate : {4, 10, 50, 100, 125, 200, 250, 333, 500, 1000}) {
     Rig rig({.rate_hz = rate});

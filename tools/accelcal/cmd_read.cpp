@@ -138,6 +138,9 @@ int run_read(const ReadOptions& o) {
              "resets, {} register mismatches\n",
              written, imu.sample_rate_hz(), c.bad_transfers, c.fifo_overflows, c.dropped_samples,
              c.resets, c.register_mismatches);
+  if (const auto* chip = dynamic_cast<const sensor::SimChip*>(bus.get()))
+    fmt::print(stderr, "simulated chip: {} samples made, {} FIFO overflows\n",
+               chip->stats().samples_generated, chip->stats().fifo_overflows);
   return kExitOk;
 }
 
