@@ -192,14 +192,27 @@ TEST(StaticDetector, SplitsAHoldAtAJolt) {
 }
 
 TEST(StaticDetector, DropsJoltedHoldPartsThatAreTooShort) {
-  sim::OperatorScript script = random_script(12, 12, 2.0);
+  sim::OperatorScript script;
+  script.poses = sim::random_poses(12, 12, 2.0, 1.5, 30.0, 0.0);
+  script.seed = 12;
   script.motion.jolt_probability = 1.0;
   script.motion.jolt_peak_g = 0.3;
   const Session s = simulate(script);
-  const std::vector<Segment> segments = detect(s.samples);
-  // Halves of about one second minus the trims cannot make a 1 s hold; none may span a jolt.
-  EXPECT_LT(segments.size(), s.truth.size() / 2);
-  expect_matches_truth(segments, s.truth, {});
+  ASSERT_EQ(s.truth.size(), 24u);
+  StaticDetector d;
+  std::vector<Segment> segments;
+  for (const Sample& x : s.samples)
+    if (auto seg = d.push(x))
+      segments.push_back(*seg);
+  if (auto seg = d.flush())
+    segments.push_back(*seg);
+  // A jolt at 35-65 % of a 2 s hold leaves halves of at most 1.3 s, under 1 s once both edges
+  // are trimmed: every half is dropped as too short, and none may be kept across the jolt.
+  EXPECT_TRUE(segments.empty());
+  EXPECT_GE(d.counters().dropped_short, s.truth.size());
+  // Without the jolts the same 2 s holds are all found.
+  script.motion.jolt_probability = 0.0;
+  EXPECT_EQ(detect(simulate(script).samples).size(), script.poses.size());
 }
 
 TEST(StaticDetector, NeedsNoInitialStillPeriod) {
