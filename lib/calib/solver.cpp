@@ -15,6 +15,7 @@
 #include "accelcal/error.hpp"
 #include "calib/cost_functors.hpp"
 #include "calib/ellipsoid_fit.hpp"
+#include "calib/hold_statistics.hpp"
 #include "calib/model_params.hpp"
 #include "calib/next_best.hpp"
 #include "calib/priors.hpp"
@@ -25,15 +26,6 @@ namespace accelcal::calib {
 namespace {
 
 constexpr double kMpu6050CountsPerG = 16384.0;  // +-2 g full scale, datasheet
-constexpr double kMinResidualSigma = 1e-6;      // g: guards a hold with zero variance
-
-struct Hold {
-  std::size_t input_index = 0;
-  Eigen::Vector3d q;         // normalised mean (g)
-  Eigen::Vector3d mean_var;  // variance of the mean per axis, normalised (g^2)
-  bool active = true;
-  std::string reject_reason;
-};
 
 std::string format_mg(const char* fmt, double a, double b = 0.0) {
   char buf[200];
@@ -67,22 +59,6 @@ std::size_t min_orientations(Model model, bool offset_prior) {
       return offset_prior ? 3 : 4;  // without a known zero, 4 holds fix the centre
   }
   return 9;
-}
-
-// Standard deviation (g) of the norm residual of one hold at theta.
-double residual_sigma(const ParamVector& theta, const Hold& h) {
-  const Eigen::Matrix3d n = n_matrix(theta);
-  const Eigen::Vector3d a = n * (h.q - beta_vector(theta));
-  const double norm = a.norm();
-  if (!(norm > 0.0))
-    return kMinResidualSigma;
-  const Eigen::Vector3d nu = n.transpose() * (a / norm);
-  const double var = (nu.array().square() * h.mean_var.array()).sum();
-  return std::max(std::sqrt(var), kMinResidualSigma);
-}
-
-double norm_residual(const ParamVector& theta, const Eigen::Vector3d& q) {
-  return (n_matrix(theta) * (q - beta_vector(theta))).norm() - 1.0;
 }
 
 // Keeps only what the model estimates: the rest at identity / zero.
@@ -149,23 +125,6 @@ std::string utc_now_iso8601() {
   char buf[32];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
   return buf;
-}
-
-// Distinct orientations among the active holds: greedy clustering of corrected directions.
-std::size_t count_distinct(const ParamVector& theta, const std::vector<Hold>& holds,
-                           double angle_deg) {
-  const double cos_limit = std::cos(angle_deg * std::numbers::pi / 180.0);
-  std::vector<Eigen::Vector3d> centres;
-  for (const auto& h : holds) {
-    if (!h.active)
-      continue;
-    const Eigen::Vector3d u = (n_matrix(theta) * (h.q - beta_vector(theta))).normalized();
-    const bool known = std::any_of(centres.begin(), centres.end(),
-                                   [&](const Eigen::Vector3d& c) { return c.dot(u) >= cos_limit; });
-    if (!known)
-      centres.push_back(u);
-  }
-  return centres.size();
 }
 
 }  // namespace
@@ -295,57 +254,12 @@ SolveResult solve(const std::vector<Orientation>& orientations, const SolverOpti
   std::vector<double> residual(holds.size());
   std::vector<double> studentised(holds.size());
   std::size_t active = holds.size();
-  // Residuals at theta, their noise (unscaled), studentised residuals r / (sigma sqrt(1 - h))
-  // with h the hold's leverage, and the robust scatter factor (>= 1) from their median.
+  // Residuals, noise, studentised residuals and excess scatter at theta.
   auto measure = [&]() {
-    const auto k = static_cast<Eigen::Index>(free.size());
-    std::vector<Eigen::VectorXd> rows(holds.size());
-    Eigen::MatrixXd info = Eigen::MatrixXd::Zero(k, k);
-    for (std::size_t i = 0; i < holds.size(); ++i) {
-      residual[i] = norm_residual(theta, holds[i].q);
-      sigma[i] = residual_sigma(theta, holds[i]);
-      const Eigen::Vector3d d = n_matrix(theta) * (holds[i].q - beta_vector(theta));
-      const ParamVector grad = norm_residual_gradient(theta, d.normalized());
-      rows[i].resize(k);
-      for (Eigen::Index j = 0; j < k; ++j)
-        rows[i](j) = grad(free[static_cast<std::size_t>(j)]) / sigma[i];
-      if (holds[i].active)
-        info += rows[i] * rows[i].transpose();
-    }
-    if (use_prior) {
-      for (Eigen::Index j = 0; j < k; ++j)
-        info(j, j) += std::pow(prior.inv_std(free[static_cast<std::size_t>(j)]), 2);
-    }
-    const Eigen::LDLT<Eigen::MatrixXd> ldlt(info + 1e-12 * Eigen::MatrixXd::Identity(k, k));
-    // Externally studentised: each hold is judged against the scatter of the others,
-    // s_(i)^2 = (RSS - e_i^2 / (1 - h_i)) / (dof - 1), so one bad hold cannot inflate its own
-    // yardstick (exact for a linear model, a close linearisation here).
-    const double dof = static_cast<double>(active) - static_cast<double>(free.size());
-    std::vector<double> h(holds.size(), 0.0);
-    double rss = 0.0;
-    for (std::size_t i = 0; i < holds.size(); ++i) {
-      if (!holds[i].active)
-        continue;
-      h[i] = rows[i].dot(ldlt.solve(rows[i]));
-      rss += std::pow(residual[i] / sigma[i], 2);
-    }
-    std::vector<double> t2;
-    for (std::size_t i = 0; i < holds.size(); ++i) {
-      studentised[i] = 0.0;
-      // A hold the fit passes through (h ~ 1) cannot be tested against the others.
-      if (!holds[i].active || h[i] > 0.98)
-        continue;
-      const double e2 = std::pow(residual[i] / sigma[i], 2) / (1.0 - h[i]);
-      const double s2 = dof >= 2.0 ? std::max(1.0, (rss - e2) / (dof - 1.0)) : 1.0;
-      studentised[i] = residual[i] / (sigma[i] * std::sqrt((1.0 - h[i]) * s2));
-      t2.push_back(e2);
-    }
-    // Excess scatter: only when the residuals exceed their noise significantly (RSS / dof more
-    // than three of its standard deviations above 1), so clean data keep their own noise.
-    if (dof < 3.0 || t2.empty())
-      return 1.0;
-    const double reduced = rss / dof;
-    return reduced > 1.0 + 3.0 * std::sqrt(2.0 / dof) ? std::sqrt(reduced) : 1.0;
+    HoldStatistics st = measure_holds(theta, holds, free, use_prior ? &prior : nullptr);
+    residual = st.residual;
+    studentised = st.studentised;
+    return st.scatter;
   };
   auto solve_with = [&](double scale, Loss loss) {
     for (std::size_t i = 0; i < holds.size(); ++i)
@@ -408,21 +322,8 @@ SolveResult solve(const std::vector<Orientation>& orientations, const SolverOpti
   }
   // Information matrix (for conditioning, and a regularised covariance when ceres finds the
   // problem rank-deficient: the next-best search still needs a finite one).
-  Eigen::MatrixXd info = Eigen::MatrixXd::Zero(k, k);
-  for (std::size_t i = 0; i < holds.size(); ++i) {
-    if (!holds[i].active)
-      continue;
-    const Eigen::Vector3d d = n_matrix(theta) * (holds[i].q - beta_vector(theta));
-    const ParamVector grad = norm_residual_gradient(theta, d.normalized());
-    Eigen::VectorXd g(k);
-    for (Eigen::Index j = 0; j < k; ++j)
-      g(j) = grad(free[static_cast<std::size_t>(j)]) / sigma[i];
-    info += g * g.transpose();
-  }
-  if (use_prior) {
-    for (Eigen::Index j = 0; j < k; ++j)
-      info(j, j) += std::pow(prior.inv_std(free[static_cast<std::size_t>(j)]), 2);
-  }
+  const Eigen::MatrixXd info =
+      information_matrix(theta, holds, sigma, free, use_prior ? &prior : nullptr);
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(info);
   const double lmin = std::max(eig.eigenvalues().minCoeff(), 0.0);
   const double lmax = eig.eigenvalues().maxCoeff();
