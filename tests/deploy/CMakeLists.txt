@@ -56,6 +56,15 @@ if(TARGET accelcald)
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check-paths.sh $<TARGET_FILE:accelcald>
                      ${PROJECT_SOURCE_DIR}/config/accelcald.toml ${_socket} ${_state})
     list(APPEND _tests deploy.paths_match_daemon)
+    # The real daemon started as the units start it: socket passed, sd_notify, watchdog.
+    find_program(ACCELCAL_SOCKET_ACTIVATE systemd-socket-activate)
+    find_package(Python3 COMPONENTS Interpreter QUIET)
+    if(ACCELCAL_SOCKET_ACTIVATE AND Python3_Interpreter_FOUND)
+      add_test(NAME deploy.socket_activation
+               COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_activation.py
+                       $<TARGET_FILE:accelcald> ${PROJECT_SOURCE_DIR}/config/accelcald.toml)
+      list(APPEND _tests deploy.socket_activation)
+    endif()
   endif()
 endif()
 # Each test installs into its own temporary root; they share nothing and may run in parallel.
