@@ -321,6 +321,7 @@ PollStatus Mpu6050::step_configure(std::int64_t now_ns) {
   consecutive_failures_ = 0;
   enter(DriverState::kRead, now_ns);
   last_sample_ns_.reset();
+  have_last_data_ = false;
   last_data_ns_ = now_ns;
   last_change_ns_ = now_ns;
   next_check_ns_ = now_ns + config_.register_check_interval_ns;
@@ -454,6 +455,17 @@ PollStatus Mpu6050::read_registers(std::vector<RawSample>& out, std::int64_t now
   const bool ready = (burst[0] & mr::int_status::DATA_RDY_INT) != 0;
   if (config_.require_data_ready && !ready)
     return PollStatus::kNoData;
+  // The same 14 bytes again are the same sample: a register file whose DATA_RDY does not clear
+  // on read (i2c-stub with a feeder), or a poll between two samples without data-ready. A live
+  // sensor's noise makes an exact repeat of all seven words practically impossible.
+  std::array<std::uint8_t, sizeof(mr::SensorDataBurst)> data{};
+  std::copy(burst.begin() + 1, burst.end(), data.begin());
+  if (have_last_data_ && data == last_data_) {
+    ++counters_.repeated_reads;
+    return PollStatus::kNoData;
+  }
+  last_data_ = data;
+  have_last_data_ = true;
   // Data-ready came within the last poll interval: the sample is about half of it old.
   const std::int64_t estimate_ns = now_ns - poll_interval_ns_ / 2;
   if (last_sample_ns_) {

@@ -13,6 +13,7 @@
 //   on timer: batch.clear(); imu.poll(batch, now_ns); consume(batch); rearm(imu.next_poll_ns());
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -71,6 +72,7 @@ struct Mpu6050Counters {
   std::uint64_t wrong_who_am_i = 0;      // WAIT_FOR_RESET saw another WHO_AM_I
   std::uint64_t reset_bit_stuck = 0;     // DEVICE_RESET never cleared (register file w/o logic)
   std::uint64_t configure_failures = 0;  // a read-back differed after configuring
+  std::uint64_t repeated_reads = 0;      // register mode: the same data again, not a sample
 };
 
 // One row of the configuration table: after configuring, (value & (set | clear)) == set.
@@ -166,10 +168,12 @@ class Mpu6050 {
   std::uint64_t next_seq_ = 0;
   std::optional<std::int64_t> last_sample_ns_;  // in this run (since the last CONFIGURE)
   std::int64_t last_data_ns_ = 0;               // last new sample, or entry into READ
-  std::int64_t last_estimate_ns_ = 0;           // register mode: unfiltered time of the last
+  std::int64_t last_estimate_ns_ = 0;           // register mode: unfiltered time of the last sample
   std::int64_t last_change_ns_ = 0;             // last time the accel counts changed
   std::array<std::int16_t, 3> last_accel_{};
   std::uint8_t last_who_am_i_ = 0;
+  std::array<std::uint8_t, sizeof(mpu6050::SensorDataBurst)> last_data_{};  // register mode
+  bool have_last_data_ = false;
 
   Mpu6050Counters counters_;
   int last_errno_ = 0;

@@ -166,22 +166,36 @@ class RegisterFileBus final : public I2cBus {
 };
 
 TEST(Mpu6050Faults, RegisterModeRunsOnAStubLikeRegisterFile) {
-  RegisterFileBus bus;
-  Mpu6050 driver(bus, {.rate_hz = 100, .use_fifo = false});
-  EXPECT_EQ(driver.probe(), 0x68);
-  std::vector<RawSample> out;
-  std::int64_t now = kS;
-  int i = 0;
-  while (now < 4 * kS) {
-    now = std::max(now, driver.next_poll_ns());
-    bus.wiggle(++i);
-    driver.poll(out, now);
+  for (bool require_data_ready : {true, false}) {
+    RegisterFileBus bus;
+    Mpu6050 driver(bus,
+                   {.rate_hz = 100, .use_fifo = false, .require_data_ready = require_data_ready});
+    EXPECT_EQ(driver.probe(), 0x68);
+    std::vector<RawSample> out;
+    std::int64_t now = kS;
+    int feeder_samples = 0;
+    std::int64_t next_feed = now;
+    while (now < 6 * kS) {
+      now = std::max(now, driver.next_poll_ns());
+      // The feeder writes a new sample every 10 ms; DATA_RDY stays set (nothing clears it).
+      while (next_feed <= now) {
+        bus.wiggle(++feeder_samples);
+        next_feed += 10 * kMs;
+      }
+      driver.poll(out, now);
+    }
+    EXPECT_TRUE(driver.streaming());
+    EXPECT_EQ(driver.counters().reset_bit_stuck, 1u);  // DEVICE_RESET never cleared itself
+    if (require_data_ready) {  // polled twice per period: every other read repeats the last
+      EXPECT_GT(driver.counters().repeated_reads, 300u);
+    }
+    // Streaming from about t = 2.1 s (1 s waiting for the reset bit): ~390 samples, each once.
+    EXPECT_NEAR(static_cast<double>(out.size()), 390.0, 15.0) << require_data_ready;
+    for (std::size_t k = 1; k < out.size(); ++k)
+      ASSERT_NE(out[k].accel_counts, out[k - 1].accel_counts) << k;
+    EXPECT_NEAR(accel_g(out.back(), 2), 1.0, 1e-3);
+    EXPECT_LE(driver.counters().dropped_samples, 2u);
   }
-  EXPECT_TRUE(driver.streaming());
-  EXPECT_EQ(driver.counters().reset_bit_stuck, 1u);  // DEVICE_RESET never cleared itself
-  ASSERT_GT(out.size(), 150u);
-  EXPECT_NEAR(accel_g(out.back(), 2), 1.0, 1e-3);
-  EXPECT_TRUE(testing::contiguous(out));
 }
 
 }  // namespace
