@@ -12,16 +12,18 @@ std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0) {
 }
 }  // namespace
 
+std::string too_few_reason(std::size_t orientations, std::size_t needed, Model model) {
+  return "too few distinct orientations: " + std::to_string(orientations) + " (model '" +
+         to_string(model) + "' needs at least " + std::to_string(needed) + ")";
+}
+
 std::string gate_reason(const GateInputs& in, const SolverOptions& options) {
-  if (in.orientations < in.min_orientations) {
-    return "too few distinct orientations: " + std::to_string(in.orientations) + " (model '" +
-           to_string(options.model) + "' needs at least " + std::to_string(in.min_orientations) +
-           ")";
-  }
   if (!in.converged)
     return "the solver did not converge";
   if (!in.covariance_ok)
     return "the orientations do not determine every parameter (rank-deficient): hold tilted poses";
+  if (in.orientations < in.min_orientations)
+    return too_few_reason(in.orientations, in.min_orientations, options.model);
   if (in.residual_rms_mg > options.max_residual_rms_mg) {
     return format("residual too large: %.2f mg rms (limit %.2f mg)", in.residual_rms_mg,
                   options.max_residual_rms_mg);

@@ -19,7 +19,12 @@ struct GateInputs {
   Eigen::Vector3d relative_scale = Eigen::Vector3d::Ones();  // diag(M) / nominal
 };
 
-// Empty string when every check passes.
+// "too few distinct orientations: 2 (model 'auto' needs at least 3)".
+std::string too_few_reason(std::size_t orientations, std::size_t needed, Model model);
+
+// Empty string when every check passes. Order: convergence, rank, distinct orientations,
+// residual, scale (a rank-deficient fit can wander into a degenerate solution, so its cause is
+// named before the symptoms).
 std::string gate_reason(const GateInputs& in, const SolverOptions& options);
 
 }  // namespace accelcal::calib

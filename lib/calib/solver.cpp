@@ -200,7 +200,7 @@ SolveResult solve(const std::vector<Orientation>& orientations, const SolverOpti
   gate.orientations = holds.size();
   if (holds.size() < needed || (raw && !fit)) {
     result.reason = holds.size() < needed
-                        ? gate_reason(gate, o)
+                        ? too_few_reason(holds.size(), needed, o.model)
                         : "raw units: the orientations do not fit an ellipsoid (need >= 4 "
                           "distinct, non-coplanar orientations)";
     cal.matrix = frame.matrix(make_theta(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero()));

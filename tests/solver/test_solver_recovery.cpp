@@ -185,3 +185,40 @@ TEST(SolverOptionsValidation, ThrowsNamingTheField) {
 
 }  // namespace
 }  // namespace accelcal::calib
+
+namespace accelcal::calib {
+namespace {
+
+TEST(SolverGate, PosesInOnePlaneLeaveTheThirdAxisUndetermined) {
+  // Holds with the z axis always horizontal say nothing about z's scale or offset.
+  std::mt19937_64 rng(9);
+  const Truth t = test::random_mpu6050(rng);
+  std::vector<Orientation> in;
+  for (int i = 0; i < 8; ++i) {
+    const double phi = 2.0 * 3.141592653589793 * i / 8.0;
+    Orientation o;
+    o.mean = t.reading(Eigen::Vector3d(std::cos(phi), std::sin(phi), 0.0));
+    o.variance = Eigen::Vector3d::Constant(0.0035 * 0.0035);
+    o.samples = 300;
+    in.push_back(o);
+  }
+  SolverOptions o;
+  o.model = Model::kBiasScale;
+  const SolveResult r = solve(in, o);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(r.reason.find("rank-deficient"), std::string::npos) << r.reason;
+  // With the priors (auto) the same holds are usable, and z rests on the prior.
+  const SolveResult ra = solve(in);
+  EXPECT_TRUE(ra.accepted) << ra.reason;
+  const auto& pd = ra.calibration.prior_dominated;
+  EXPECT_NE(std::find(pd.begin(), pd.end(), "m22"), pd.end());
+  EXPECT_NE(std::find(pd.begin(), pd.end(), "b2"), pd.end());
+  // The z offset's prior (80 mg) dominates the predicted error; the next pose must tilt z out
+  // of the plane (any z component pins one combination of m22, b2 and the cross terms).
+  EXPECT_GT(ra.calibration.quality.predicted_rms_error_mg, 50.0);
+  EXPECT_GT(std::abs(ra.next_best_direction.z()), 0.05) << ra.next_best_direction;
+  EXPECT_LT(ra.next_best_predicted_mg, 0.5 * ra.calibration.quality.predicted_rms_error_mg);
+}
+
+}  // namespace
+}  // namespace accelcal::calib
