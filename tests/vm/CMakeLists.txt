@@ -34,3 +34,6 @@ if(TARGET accelcal_vm_feeder AND TARGET accelcal)
 endif()
 # Label gpio: tools/ci/gpiod2.sh runs these again in its libgpiod 2 build.
 accelcal_vm_test(gpio_lines LABELS gpio)
+if(TARGET accelcal_vm_feeder AND TARGET accelcald AND TARGET accelctl)
+  accelcal_vm_test(daemon_i2c LABELS gpio TIMEOUT 900)
+endif()

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # CI for the second libgpiod generation: fetches libgpiod 2.x from <codename>-backports into a
 # private prefix (the system keeps its 1.6), configures a second build against it and runs the
-# GPIO tests there: the unit tests (gpio.*) and the QEMU scenarios labelled gpio (skipped with
-# ACCELCAL_GPIOD2_VM=0).
+# GPIO tests there: the unit tests (gpio.*) and the QEMU scenarios labelled gpio (none with
+# ACCELCAL_GPIOD2_VM=0; the daemon scenario only with ACCELCAL_GPIOD2_DAEMON=1).
 #
 # Usage: tools/ci/gpiod2.sh [--build-dir DIR] [--fetch-only]
 # The backports suite is added to a private apt configuration (sources, lists and cache under
@@ -86,13 +86,14 @@ PKG_CONFIG_PATH=$pcdir${PKG_CONFIG_PATH:+:$PKG_CONFIG_PATH} \
 grep -q "ACCELCAL_GPIOD_API:STRING=2" "$build/CMakeCache.txt" \
   || die "$build did not pick libgpiod 2 (ACCELCAL_GPIOD_API in CMakeCache.txt)"
 
-# Only what the GPIO tests need: the unit tests and the probe (compiles every adapter file),
-# and for the QEMU scenarios (label gpio) the daemon and the feeder.
+# Only what the GPIO tests need: the unit tests and the probe (it compiles every adapter file
+# and drives the QEMU scenario vm.gpio_lines). The daemon scenario (vm.daemon_i2c) needs a
+# second full build of accelcald (Ceres and all), so it runs here only with
+# ACCELCAL_GPIOD2_DAEMON=1; the code above the adapter interface is the same in both builds.
 targets=(accelcal_gpio_tests accelcal-gpio-probe)
 vm=${ACCELCAL_GPIOD2_VM:-1}
-if [[ $vm != 0 ]]; then
-  targets+=(accelcald accelcal_vm_feeder)
-fi
+with_daemon=${ACCELCAL_GPIOD2_DAEMON:-0}
+((with_daemon)) && targets+=(accelcald accelctl accelcal_vm_feeder)
 known=$(cmake --build "$build" --target help)
 existing=()
 for t in "${targets[@]}"; do
@@ -102,5 +103,9 @@ cmake --build "$build" -j "$(nproc)" --target "${existing[@]}"
 cd "$build"
 ctest --output-on-failure -R '^gpio\.'
 if [[ $vm != 0 ]]; then
-  ctest --output-on-failure -L gpio
+  if ((with_daemon)); then
+    ctest --output-on-failure -L gpio
+  else
+    ctest --output-on-failure -L gpio -E '^vm\.daemon_i2c$'
+  fi
 fi

@@ -22,6 +22,7 @@
 #include <cstring>
 #include <fstream>
 #include <memory>
+#include <utility>
 
 #include "io/calibration_json.hpp"
 #include "sensor/mpu6050_registers.hpp"
@@ -51,6 +52,8 @@ void on_signal(int sig) {
 // Registers the driver configures (written by the daemon, interpreted by the SimChip).
 constexpr std::array<std::uint8_t, 11> kMirrored{0x19, 0x1A, 0x1B, 0x1C, 0x23, 0x37,
                                                  0x38, 0x68, 0x6A, 0x6B, 0x6C};
+constexpr std::array<std::pair<std::uint8_t, std::size_t>, 2> kMirroredRanges{
+    {{0x19, 0x38 - 0x19 + 1}, {0x68, 0x6C - 0x68 + 1}}};
 constexpr std::uint8_t kIntStatus = 0x3A;
 constexpr std::uint8_t kWhoAmI = 0x75;
 constexpr std::size_t kDataBytes = 15;  // INT_STATUS, ACCEL x/y/z, TEMP, GYRO x/y/z
@@ -63,7 +66,7 @@ struct Options {
   double hold_s = 3.0;
   double turn_s = 1.5;
   double noise_g = 0.0035;
-  double tick_ms = 2.0;
+  double tick_ms = 10.0;
   std::string truth_path;
 };
 
@@ -98,8 +101,22 @@ class Feeder {
   const Calibration& truth() const { return truth_; }
 
   void start_motion() {
-    chip_.set_physics(physics(turning_operator(options_)));
+    turning_ = turning_operator(options_);
+    turning_t0_ns_ = sensor::monotonic_now_ns();
+    chip_.set_physics(physics(turning_));
     say("operator starts turning through {} poses", options_.poses);
+  }
+
+  // Says once when the last scripted pose has been held (the scenario then finishes).
+  void report_progress() {
+    if (!turning_ || announced_done_)
+      return;
+    const double t_s = static_cast<double>(sensor::monotonic_now_ns() - turning_t0_ns_) * 1e-9;
+    // The final resting pose is held "forever": done = past the holds before it.
+    if (t_s >= done_after_s()) {
+      announced_done_ = true;
+      say("operator has held all {} poses", options_.poses);
+    }
   }
 
   void toggle_lost() {
@@ -123,10 +140,15 @@ class Feeder {
       return;
     if (lost_)
       return;
+    // Two block reads cover every mirrored register (few transfers: TCG is slow).
+    std::array<std::uint8_t, 256> regs{};
+    for (const auto& [first, count] : kMirroredRanges) {
+      const int r = stub_.read_block(first, std::span(regs.data() + first, count));
+      if (r < 0)
+        return bus_failed(r);
+    }
     for (std::uint8_t reg : kMirrored) {
-      const int v = stub_.read_byte(reg);
-      if (v < 0)
-        return bus_failed(v);
+      const int v = regs[reg];
       if (v != last_[reg]) {
         if (chip_.write_byte(chip_.options().address, reg, static_cast<std::uint8_t>(v)) != 0)
           continue;  // the SimChip NACKs while resetting: retried on the next tick
@@ -194,7 +216,14 @@ class Feeder {
     stub_.close();
   }
 
+  double done_after_s() const {
+    return options_.hold_s + options_.poses * (options_.turn_s + options_.hold_s) + options_.turn_s;
+  }
+
   Options options_;
+  std::shared_ptr<sim::Operator> turning_;
+  std::int64_t turning_t0_ns_ = 0;
+  bool announced_done_ = false;
   Calibration truth_;
   sensor::SimChip chip_;
   vmtest::StubBus stub_;
@@ -242,11 +271,17 @@ int main(int argc, char** argv) {
         feeder.toggle_lost();
       }
       feeder.tick();
+      feeder.report_progress();
       next.tv_nsec += tick_ns;
       while (next.tv_nsec >= 1'000'000'000) {
         next.tv_nsec -= 1'000'000'000;
         ++next.tv_sec;
       }
+      // Behind schedule (a slow guest): skip ahead rather than spin and starve the daemon.
+      timespec now{};
+      ::clock_gettime(CLOCK_MONOTONIC, &now);
+      if (now.tv_sec > next.tv_sec || (now.tv_sec == next.tv_sec && now.tv_nsec > next.tv_nsec))
+        next = now;
       ::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
     }
   } catch (const std::exception& e) {

@@ -55,6 +55,17 @@ int StubBus::write_byte(std::uint8_t reg, std::uint8_t value) {
   return smbus(fd_, I2C_SMBUS_WRITE, reg, I2C_SMBUS_BYTE_DATA, &data);
 }
 
+int StubBus::read_block(std::uint8_t reg, std::span<std::uint8_t> out) {
+  i2c_smbus_data data{};
+  const std::size_t n = std::min<std::size_t>(out.size(), I2C_SMBUS_BLOCK_MAX);
+  data.block[0] = static_cast<std::uint8_t>(n);
+  const int r = smbus(fd_, I2C_SMBUS_READ, reg, I2C_SMBUS_I2C_BLOCK_DATA, &data);
+  if (r < 0)
+    return r;
+  std::copy_n(data.block + 1, n, out.begin());
+  return static_cast<int>(n);
+}
+
 int StubBus::write_block(std::uint8_t reg, std::span<const std::uint8_t> bytes) {
   i2c_smbus_data data{};
   const std::size_t n = std::min<std::size_t>(bytes.size(), I2C_SMBUS_BLOCK_MAX);

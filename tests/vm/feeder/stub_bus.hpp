@@ -23,6 +23,8 @@ class StubBus {
 
   int read_byte(std::uint8_t reg);  // the value (0..255) or -errno
   int write_byte(std::uint8_t reg, std::uint8_t value);
+  // Up to 32 bytes from `reg` on in one transfer; the count read or -errno.
+  int read_block(std::uint8_t reg, std::span<std::uint8_t> out);
   // Up to 32 bytes from `reg` on in one transfer (atomic against the daemon's block reads).
   int write_block(std::uint8_t reg, std::span<const std::uint8_t> bytes);
 
