@@ -13,12 +13,15 @@ namespace accelcal::daemon {
 
 namespace {
 
-std::string where(const Config& config, const toml::node& node) {
-  const auto& src = node.source();
+std::string where(const Config& config, const toml::source_region& src) {
   const std::string file = config.source.empty() ? std::string("<override>") : config.source;
   if (src.begin.line == 0)
     return file;
   return fmt::format("{}:{}:{}", file, src.begin.line, src.begin.column);
+}
+
+std::string where(const Config& config, const toml::node& node) {
+  return where(config, node.source());
 }
 
 // Reads the keys of one table, checking each key's type and refusing unknown keys (a typo in
@@ -105,7 +108,7 @@ class TableReader {
       return;
     for (const auto& [key, value] : *table_) {
       if (seen_.count(std::string(key.str())) == 0)
-        throw Error(where(config_, value),
+        throw Error(where(config_, key.source().begin.line ? key.source() : value.source()),
                     fmt::format("unknown key '{}' in [{}]", key.str(), name_));
     }
   }
@@ -297,7 +300,8 @@ Config load_config(const std::string& path, const std::vector<std::string>& over
   const std::set<std::string> sections{"sensor", "sim", "calibration", "socket", "logging", "gpio"};
   for (const auto& [key, value] : root) {
     if (sections.count(std::string(key.str())) == 0)
-      throw Error(where(config, value), fmt::format("unknown section [{}]", key.str()));
+      throw Error(where(config, key.source().begin.line ? key.source() : value.source()),
+                  fmt::format("unknown section [{}]", key.str()));
   }
   read_sensor(config, subtable(config, root, "sensor"), config.sensor);
   read_sim(config, subtable(config, root, "sim"), config.sim);

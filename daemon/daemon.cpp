@@ -157,19 +157,18 @@ void Daemon::reload() {
 
 void Daemon::load_stored_calibration() {
   io::StoreLoadResult loaded = store_->load();
+  calibration_note_.reset();
   if (!loaded.error.empty()) {
-    report(
-        fmt::format("stored calibration unusable ({}); moved aside to {}; running "
-                    "uncalibrated",
-                    loaded.error, loaded.moved_aside_to.string()));
-  }
-  if (loaded.calibration && loaded.calibration->input_units != InputUnits::kG) {
-    report(
-        fmt::format("stored calibration {} is in units \"{}\", the daemon needs \"g\"; "
-                    "running uncalibrated",
-                    store_->current_path().string(), to_string(loaded.calibration->input_units)));
+    calibration_note_ = fmt::format("stored calibration unusable ({}); moved aside to {}",
+                                    loaded.error, loaded.moved_aside_to.string());
+  } else if (loaded.calibration && loaded.calibration->input_units != InputUnits::kG) {
+    calibration_note_ =
+        fmt::format("stored calibration {} is in units \"{}\"; the daemon needs \"g\"",
+                    store_->current_path().string(), to_string(loaded.calibration->input_units));
     loaded.calibration.reset();
   }
+  if (calibration_note_)
+    report(*calibration_note_ + "; running uncalibrated");
   if (loaded.calibration)
     spdlog::info("calibration: {} (created {}, predicted error {:.2f} mg)",
                  store_->current_path().string(), loaded.calibration->created_utc,
@@ -193,6 +192,7 @@ std::string Daemon::store(const Calibration& cal) {
     return e.what();
   }
   use_calibration(cal);
+  calibration_note_.reset();
   spdlog::info("calibration stored in {}", store_->current_path().string());
   return {};
 }
@@ -290,6 +290,7 @@ protocol::Status Daemon::status() const {
     s.predicted_error_mg = calibration_->quality.predicted_rms_error_mg;
     s.calibration_created_utc = calibration_->created_utc;
   }
+  s.calibration_note = calibration_note_;
   s.message = last_message_;
   return s;
 }

@@ -61,6 +61,7 @@ class Daemon {
   std::optional<Calibration> calibration_;  // the stored one in use
   calib::Corrector corrector_;
   std::optional<std::string> last_message_;
+  std::optional<std::string> calibration_note_;  // why the stored one is not in use
   std::optional<protocol::Sample> latest_sample_;
   std::uint64_t samples_ = 0;
   std::unique_ptr<Server> server_;

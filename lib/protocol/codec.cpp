@@ -40,6 +40,7 @@ json to_json(const Status& m) {
          {"clients", m.clients}};
   put_optional(j, "predicted_error_mg", m.predicted_error_mg);
   put_optional(j, "calibration_created", m.calibration_created_utc);
+  put_optional(j, "calibration_note", m.calibration_note);
   put_optional(j, "message", m.message);
   return j;
 }
@@ -133,6 +134,7 @@ Status status_from(const json& j) {
   s.clients = field<int>(j, "STATUS", "clients");
   s.predicted_error_mg = optional_field<double>(j, "STATUS", "predicted_error_mg");
   s.calibration_created_utc = optional_field<std::string>(j, "STATUS", "calibration_created");
+  s.calibration_note = optional_field<std::string>(j, "STATUS", "calibration_note");
   s.message = optional_field<std::string>(j, "STATUS", "message");
   return s;
 }

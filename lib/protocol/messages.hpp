@@ -49,6 +49,8 @@ struct Status {
   int clients = 0;
   std::optional<double> predicted_error_mg;  // of the stored calibration
   std::optional<std::string> calibration_created_utc;
+  // Why there is no calibration in use although one was stored (bad file moved aside, ...).
+  std::optional<std::string> calibration_note;
   std::optional<std::string> message;  // last notable event, human readable
 };
 

@@ -19,6 +19,8 @@ std::string format_status(const protocol::Status& s) {
                         s.predicted_error_mg.value_or(std::numeric_limits<double>::quiet_NaN()))
           : std::string("none (samples use the nominal scale)"),
       s.clients);
+  if (s.calibration_note)
+    out += "note:         " + *s.calibration_note + "\n";
   if (s.message)
     out += "last message: " + *s.message + "\n";
   return out;

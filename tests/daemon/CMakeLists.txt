@@ -1,0 +1,15 @@
+# Integration tests: the real accelcald binary on the simulated sensor, with real socket
+# clients (lib/protocol's Connection, accelctl). Each test runs its own daemon in a temp dir
+# with a unique socket; every wait is bounded.
+add_executable(test_daemon daemon_process.cpp test_protocol_session.cpp test_calibration_flow.cpp
+               test_robustness.cpp)
+target_link_libraries(test_daemon PRIVATE accelcal::protocol accelcal::io accelcal::sim
+                      accelcal_warnings GTest::gtest_main)
+target_compile_definitions(test_daemon PRIVATE
+  ACCELCALD_PATH="$<TARGET_FILE:accelcald>"
+  ACCELCTL_PATH="$<TARGET_FILE:accelctl>"
+  ACCELCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_daemon accelcald accelctl)
+include(GoogleTest)
+gtest_discover_tests(test_daemon PROPERTIES LABELS integration TIMEOUT 120
+                     DISCOVERY_TIMEOUT 30)

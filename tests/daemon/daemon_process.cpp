@@ -1,0 +1,200 @@
+#include "daemon_process.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <Eigen/Dense>
+#include <array>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "accelcal/error.hpp"
+
+namespace accelcal::test {
+
+TempDir::TempDir() {
+  std::string pattern = (std::filesystem::temp_directory_path() / "accelcald-test-XXXXXX").string();
+  if (::mkdtemp(pattern.data()) == nullptr)
+    throw std::runtime_error("mkdtemp failed");
+  path_ = pattern;
+  // Traversable by other users (the unprivileged-peer test connects as nobody).
+  std::filesystem::permissions(path_, std::filesystem::perms(0755));
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  std::filesystem::remove_all(path_, ec);
+}
+
+std::string fast_sim_config(const std::filesystem::path& dir, const std::string& extra) {
+  return fmt::format(R"([sensor]
+kind = "sim"
+rate_hz = 100
+[sim]
+seed = 7
+time_scale = 20
+[calibration]
+state_directory = "{0}/state"
+start_when_uncalibrated = false
+target_error_mg = 0
+[socket]
+path = "{0}/accelcald.sock"
+[logging]
+level = "debug"
+{1}
+)",
+                     dir.string(), extra);
+}
+
+DaemonProcess::DaemonProcess(const std::filesystem::path& dir, const std::string& config_text)
+    : dir_(dir),
+      config_(dir / "accelcald.toml"),
+      socket_(dir / "accelcald.sock"),
+      state_(dir / "state"),
+      log_(dir / "accelcald.log") {
+  std::ofstream(config_) << config_text;
+  pid_ = ::fork();
+  if (pid_ < 0)
+    throw std::runtime_error("fork failed");
+  if (pid_ == 0) {
+    const int fd = ::open(log_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    ::dup2(fd, STDERR_FILENO);
+    ::dup2(fd, STDOUT_FILENO);
+    ::execl(ACCELCALD_PATH, ACCELCALD_PATH, "--config", config_.c_str(), nullptr);
+    ::_exit(127);
+  }
+}
+
+DaemonProcess::~DaemonProcess() {
+  if (pid_ > 0) {
+    ::kill(pid_, SIGTERM);
+    if (!wait_exit(5s)) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+}
+
+bool DaemonProcess::wait_ready(std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    int status = 0;
+    if (pid_ > 0 && ::waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      return false;
+    }
+    try {
+      auto c = protocol::Connection::connect(socket_.string());
+      return true;
+    } catch (const Error&) {
+      std::this_thread::sleep_for(20ms);
+    }
+  }
+  return false;
+}
+
+protocol::Connection DaemonProcess::connect() {
+  auto c = protocol::Connection::connect(socket_.string());
+  if (!c.read_until<protocol::Version>(5s))
+    throw std::runtime_error("no VERSION from accelcald");
+  return c;
+}
+
+void DaemonProcess::signal(int signo) {
+  if (pid_ > 0)
+    ::kill(pid_, signo);
+}
+
+std::optional<int> DaemonProcess::wait_exit(std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (pid_ > 0 && std::chrono::steady_clock::now() < deadline) {
+    int status = 0;
+    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    }
+    std::this_thread::sleep_for(10ms);
+  }
+  return std::nullopt;
+}
+
+std::string DaemonProcess::log() const {
+  std::ifstream in(log_);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+double rms_error_mg(const Calibration& solved, const Calibration& truth) {
+  // The true sensor reads p = M_t^-1 a + b_t for a true specific force a (m/s^2).
+  const Eigen::Matrix3d reading_per_mps2 = truth.matrix.inverse();
+  double sum = 0.0;
+  int n = 0;
+  constexpr int kPoints = 500;
+  for (int i = 0; i < kPoints; ++i) {  // Fibonacci sphere
+    const double z = 1.0 - 2.0 * (i + 0.5) / kPoints;
+    const double r = std::sqrt(1.0 - z * z);
+    const double phi = i * M_PI * (3.0 - std::sqrt(5.0));
+    const Eigen::Vector3d a =
+        truth.gravity_mps2 * Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), z);
+    const Eigen::Vector3d p = reading_per_mps2 * a + truth.bias;
+    const Eigen::Vector3d err = solved.apply(p) - a;
+    sum += err.squaredNorm() / 3.0;
+    ++n;
+  }
+  return std::sqrt(sum / n) / truth.gravity_mps2 * 1000.0;
+}
+
+RunResult run_program(const std::vector<std::string>& argv, std::chrono::milliseconds timeout) {
+  std::array<int, 2> pipe_fds{};
+  if (::pipe(pipe_fds.data()) != 0)
+    throw std::runtime_error("pipe failed");
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::dup2(pipe_fds[1], STDOUT_FILENO);
+    ::dup2(pipe_fds[1], STDERR_FILENO);
+    ::close(pipe_fds[0]);
+    std::vector<char*> args;
+    for (const auto& a : argv)
+      args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    ::execv(args[0], args.data());
+    ::_exit(127);
+  }
+  ::close(pipe_fds[1]);
+  ::fcntl(pipe_fds[0], F_SETFL, O_NONBLOCK);
+  RunResult result;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    char buffer[4096];
+    const ssize_t n = ::read(pipe_fds[0], buffer, sizeof buffer);
+    if (n > 0) {
+      result.output.append(buffer, static_cast<std::size_t>(n));
+      continue;
+    }
+    int status = 0;
+    if (::waitpid(pid, &status, WNOHANG) == pid) {
+      while (::read(pipe_fds[0], buffer, sizeof buffer) > 0) {
+      }
+      result.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      break;
+    }
+    if (std::chrono::steady_clock::now() > deadline) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, nullptr, 0);
+      result.status = -1;
+      break;
+    }
+    std::this_thread::sleep_for(5ms);
+  }
+  ::close(pipe_fds[0]);
+  return result;
+}
+
+}  // namespace accelcal::test

@@ -1,0 +1,184 @@
+// Whole calibration sessions against the real daemon on the simulated sensor: by commands,
+// persistence across a restart, cancel, a corrupted stored file, SIGHUP.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <fstream>
+#include <set>
+
+#include "daemon_process.hpp"
+#include "io/calibration_file.hpp"
+#include "io/calibration_json.hpp"
+#include "io/calibration_store.hpp"
+#include "sim/sensor_model.hpp"
+
+namespace accelcal::test {
+namespace {
+
+// A truth file for the simulated sensor, so the test knows the error the daemon must find.
+Calibration write_truth(const std::filesystem::path& dir, std::uint64_t seed) {
+  Calibration truth = sim::random_mpu6050_error(seed, InputUnits::kG);
+  io::save_calibration(dir / "truth.json", truth);
+  return truth;
+}
+
+std::string truth_config(const std::filesystem::path& dir, const std::string& extra = "") {
+  std::string config = fast_sim_config(dir, extra);
+  config.replace(config.find("[sim]\n"), 6,
+                 "[sim]\nposes = 12\ntruth = \"" + (dir / "truth.json").string() + "\"\n");
+  return config;
+}
+
+TEST(DaemonCalibration, WholeSessionByCommandsFindsTheTrueError) {
+  TempDir dir;
+  const Calibration truth = write_truth(dir.path(), 11);
+  DaemonProcess daemon(dir.path(), truth_config(dir.path()));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  auto c = daemon.connect();
+  c.send_line("?WATCH={\"enable\":true};\n");
+  c.send_line("?CALIBRATE;\n");
+  ASSERT_TRUE(
+      wait_for<protocol::CalProgress>(c, 5s, [](const auto& p) { return p.event == "started"; }));
+  // Every new orientation is announced; from the third on a running solution follows with a
+  // predicted error and a next orientation (unit vector).
+  std::set<std::size_t> announced;
+  std::optional<protocol::CalProgress> solution;
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  // Until the running result would pass the gate (the guided operator brings up to 12 poses).
+  while (std::chrono::steady_clock::now() < deadline &&
+         (!solution || !(solution->predicted_error_mg.value_or(1e9) < 5.0))) {
+    auto p = wait_for<protocol::CalProgress>(c, 10s);
+    ASSERT_TRUE(p) << daemon.log();
+    if (p->event == "orientation")
+      announced.insert(p->orientations);
+    if (p->event == "solution") {
+      EXPECT_GE(p->orientations, 3u);
+      ASSERT_TRUE(p->predicted_error_mg);
+      ASSERT_TRUE(p->next_orientation);
+      const auto& n = *p->next_orientation;
+      EXPECT_NEAR(std::hypot(n[0], n[1], n[2]), 1.0, 1e-9);
+      solution = p;
+    }
+  }
+  ASSERT_TRUE(solution) << daemon.log();
+  EXPECT_TRUE(announced.count(1) && announced.count(2) && announced.count(3));
+  c.send_line("?FINISH;\n");
+  const auto result = wait_for<protocol::CalResult>(c, 30s);
+  ASSERT_TRUE(result) << daemon.log();
+  ASSERT_TRUE(result->accepted) << result->reason;
+  const Calibration solved = io::calibration_from_json(result->calibration, "CAL_RESULT");
+  const double predicted = solved.quality.predicted_rms_error_mg;
+  const double achieved = rms_error_mg(solved, truth);
+  const double uncorrected = rms_error_mg(Calibration::nominal(InputUnits::kG), truth);
+  EXPECT_LT(achieved, uncorrected / 5.0);
+  // The prediction is a 1-sigma RMS figure: the achieved error stays within a few of it.
+  EXPECT_LT(achieved, 3.0 * predicted + 0.5) << "predicted " << predicted;
+  // Stored atomically where the configuration says, and served from now on.
+  const Calibration stored = io::load_calibration(daemon.state_dir() / "calibration.json");
+  EXPECT_TRUE(stored.matrix.isApprox(solved.matrix, 1e-12));
+  const auto sample = wait_for<protocol::Sample>(c, 5s, [](const auto& s) { return s.calibrated; });
+  ASSERT_TRUE(sample);
+}
+
+TEST(DaemonCalibration, StoredCalibrationSurvivesARestartAndCancelKeepsIt) {
+  TempDir dir;
+  Calibration previous = sim::random_mpu6050_error(5, InputUnits::kG);
+  previous.created_utc = "2026-01-01T00:00:00Z";
+  previous.quality.predicted_rms_error_mg = 0.8;
+  io::CalibrationStore(dir.path() / "state").replace(previous, io::QualityGate::kPassed);
+  const std::string config = fast_sim_config(dir.path());
+  for (int run = 0; run < 2; ++run) {
+    DaemonProcess daemon(dir.path(), config);
+    ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+    auto c = daemon.connect();
+    c.send_line("?STATUS;\n");
+    const auto status = wait_for<protocol::Status>(c, 5s);
+    ASSERT_TRUE(status);
+    EXPECT_TRUE(status->calibrated);
+    EXPECT_EQ(status->calibration_created_utc.value_or(""), previous.created_utc);
+    c.send_line("?WATCH={\"enable\":true,\"raw\":true};\n");
+    const auto s = wait_for<protocol::Sample>(c, 5s);
+    ASSERT_TRUE(s);
+    EXPECT_TRUE(s->calibrated);
+    const Eigen::Vector3d p((*s->raw_g)[0], (*s->raw_g)[1], (*s->raw_g)[2]);
+    const Eigen::Vector3d expected = previous.apply(p);
+    for (int axis = 0; axis < 3; ++axis)
+      EXPECT_NEAR(s->acc_mps2[static_cast<std::size_t>(axis)], expected[axis], 1e-5);
+    if (run == 0) {
+      // A session that is cancelled leaves the stored calibration as it was.
+      c.send_line("?CALIBRATE;\n");
+      ASSERT_TRUE(wait_for<protocol::CalProgress>(
+          c, 5s, [](const auto& progress) { return progress.event == "started"; }));
+      c.send_line("?CANCEL;\n");
+      const auto result = wait_for<protocol::CalResult>(c, 5s);
+      ASSERT_TRUE(result);
+      EXPECT_FALSE(result->accepted);
+      EXPECT_NE(result->reason.find("cancelled"), std::string::npos);
+    }
+    c.send_line("?CALIBRATION;\n");
+    const auto info = wait_for<protocol::CalibrationInfo>(c, 5s);
+    ASSERT_TRUE(info);
+    const Calibration served = io::calibration_from_json(info->calibration, "CALIBRATION");
+    EXPECT_TRUE(served.matrix.isApprox(previous.matrix, 1e-12));
+    EXPECT_EQ(served.created_utc, previous.created_utc);
+  }
+}
+
+TEST(DaemonCalibration, CorruptedStoredFileIsMovedAsideAndTheDaemonRunsUncalibrated) {
+  TempDir dir;
+  std::filesystem::create_directories(dir.path() / "state");
+  std::ofstream(dir.path() / "state" / "calibration.json")
+      << "{\"format\": \"accelcal-calibration\", ";
+  DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  auto c = daemon.connect();
+  c.send_line("?STATUS;\n");
+  const auto status = wait_for<protocol::Status>(c, 5s);
+  ASSERT_TRUE(status);
+  EXPECT_FALSE(status->calibrated);
+  ASSERT_TRUE(status->calibration_note);
+  EXPECT_NE(status->calibration_note->find("moved aside"), std::string::npos)
+      << *status->calibration_note;
+  EXPECT_NE(daemon.log().find("running uncalibrated"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "state" / "calibration.json"));
+  int bad_files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path() / "state"))
+    bad_files += entry.path().filename().string().find("calibration.json.bad") == 0 ? 1 : 0;
+  EXPECT_EQ(bad_files, 1);
+  c.send_line("?WATCH={\"enable\":true};\n");
+  const auto s = wait_for<protocol::Sample>(c, 5s);
+  ASSERT_TRUE(s);
+  EXPECT_FALSE(s->calibrated);
+}
+
+TEST(DaemonCalibration, SighupReloadsTheConfigurationAndSurvivesABadOne) {
+  TempDir dir;
+  DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  auto c = daemon.connect();
+  c.send_line("?WATCH={\"enable\":true};\n");
+  ASSERT_TRUE(wait_for<protocol::Watch>(c, 5s));
+  std::string config = fast_sim_config(dir.path());
+  config.replace(config.find("[socket]\n"), 9, "[socket]\nmax_line = 100\n");
+  std::ofstream(daemon.config_path()) << config;
+  daemon.signal(SIGHUP);
+  ASSERT_TRUE(wait_for<protocol::Status>(c, 10s, [](const auto& s) {
+    return s.message && s.message->find("configuration reloaded") != std::string::npos;
+  })) << daemon.log();
+  c.send_line("?STATUS;" + std::string(200, ' ') + "\n");
+  const auto error = wait_for<protocol::ErrorMessage>(c, 5s);
+  ASSERT_TRUE(error);
+  EXPECT_NE(error->message.find("longer than 100"), std::string::npos) << error->message;
+
+  std::ofstream(daemon.config_path()) << "[socket]\nmax_line = \"long\"\n";
+  daemon.signal(SIGHUP);
+  const auto failed = wait_for<protocol::Status>(c, 10s, [](const auto& s) {
+    return s.message && s.message->find("reload failed") != std::string::npos;
+  });
+  ASSERT_TRUE(failed) << daemon.log();
+  EXPECT_NE(failed->message->find("accelcald.toml:2:"), std::string::npos) << *failed->message;
+  EXPECT_TRUE(wait_for<protocol::Sample>(c, 5s));  // still streaming
+}
+
+}  // namespace
+}  // namespace accelcal::test

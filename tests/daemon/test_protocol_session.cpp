@@ -1,0 +1,241 @@
+// The socket protocol against the real daemon: greeting, status, watch, poll, malformed and
+// oversized commands, client limits, refused control commands, configuration checking.
+#include <grp.h>
+#include <gtest/gtest.h>
+#include <pwd.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+#include <string>
+
+#include "accelcal/error.hpp"
+#include "daemon_process.hpp"
+#include "protocol/codec.hpp"
+
+namespace accelcal::test {
+namespace {
+
+TEST(DaemonProtocol, GreetsWithVersionAndAnswersStatus) {
+  TempDir dir;
+  DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  auto raw = protocol::Connection::connect(daemon.socket_path().string());
+  const auto version = raw.read_until<protocol::Version>(5s);
+  ASSERT_TRUE(version);
+  EXPECT_EQ(version->proto_major, protocol::kProtocolMajor);
+  raw.send_line("?STATUS;\n");
+  const auto status = wait_for<protocol::Status>(raw, 5s);
+  ASSERT_TRUE(status);
+  EXPECT_EQ(status->state, "streaming");
+  EXPECT_EQ(status->sensor_kind, "sim");
+  EXPECT_FALSE(status->calibrated);
+  EXPECT_DOUBLE_EQ(status->rate_hz, 100.0);
+}
+
+TEST(DaemonProtocol, WatchStreamsUncalibratedSamplesNearOneG) {
+  TempDir dir;
+  DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  auto c = daemon.connect();
+  c.send_line("?WATCH={\"enable\":true,\"raw\":true};\n");
+  const auto echo = wait_for<protocol::Watch>(c, 5s);
+  ASSERT_TRUE(echo);
+  EXPECT_TRUE(echo->enable && echo->raw && !echo->binary);
+  std::optional<std::uint64_t> last_seq;
+  for (int i = 0; i < 50; ++i) {
+    const auto s = wait_for<protocol::Sample>(c, 5s);
+    ASSERT_TRUE(s) << daemon.log();
+    EXPECT_FALSE(s->calibrated);
+    ASSERT_TRUE(s->raw_g);
+    const double g = std::hypot(s->acc_mps2[0], s->acc_mps2[1], s->acc_mps2[2]);
+    EXPECT_NEAR(g, 9.80665, 0.15 * 9.80665);  // an uncalibrated MPU6050 is within ~10 %
+    if (last_seq) {
+      EXPECT_GT(s->seq, *last_seq);
+    }
+    last_seq = s->seq;
+  }
+  c.send_line("?POLL;\n");
+  EXPECT_TRUE(wait_for<protocol::Sample>(c, 5s));
+}
+
+TEST(DaemonProtocol, BinaryStreamCarriesTheSameSamples) {
+  TempDir dir;
+  DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  auto c = daemon.connect();
+  c.send_line("?WATCH={\"enable\":true,\"binary\":true};\n");
+  ASSERT_TRUE(wait_for<protocol::Watch>(c, 5s));
+  for (int i = 0; i < 20; ++i) {
+    const auto s = wait_for<protocol::Sample>(c, 5s);
+    ASSERT_TRUE(s);
+    ASSERT_TRUE(s->raw_g);
+    EXPECT_NEAR(std::hypot((*s->raw_g)[0], (*s->raw_g)[1], (*s->raw_g)[2]), 1.0, 0.15);
+  }
+}
+
+TEST(DaemonProtocol, MalformedCommandsGetErrorsAndTheConnectionStays) {
+  TempDir dir;
+  DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  auto c = daemon.connect();
+  for (const char* bad : {"garbage\n", "?NOPE;\n", "?WATCH={\"enable\":tru};\n",
+                          "?WATCH={\"colour\":true};\n", "?STATUS=1;\n"}) {
+    c.send_line(bad);
+    const auto error = wait_for<protocol::ErrorMessage>(c, 5s);
+    ASSERT_TRUE(error) << bad;
+    EXPECT_NE(error->message.find("bad command"), std::string::npos) << error->message;
+  }
+  c.send_line("?STATUS;\n");
+  EXPECT_TRUE(wait_for<protocol::Status>(c, 5s));
+}
+
+TEST(DaemonProtocol, OversizedCommandIsRefusedAndSkipped) {
+  TempDir dir;
+  DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  auto c = daemon.connect();
+  c.send_line("?STATUS" + std::string(20000, 'x'));  // longer than max_line = 4096, no newline
+  const auto error = wait_for<protocol::ErrorMessage>(c, 5s);
+  ASSERT_TRUE(error);
+  EXPECT_NE(error->message.find("longer than 4096"), std::string::npos) << error->message;
+  c.send_line(std::string(3000, 'y') + "\n?STATUS;\n");  // the rest of that line is skipped
+  EXPECT_TRUE(wait_for<protocol::Status>(c, 5s));
+}
+
+TEST(DaemonProtocol, ClientsBeyondTheLimitAreTurnedAway) {
+  TempDir dir;
+  std::string config = fast_sim_config(dir.path());
+  config.replace(config.find("[socket]\n"), 9, "[socket]\nmax_clients = 2\n");
+  DaemonProcess daemon(dir.path(), config);
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  auto a = daemon.connect();
+  auto b = daemon.connect();
+  auto third = protocol::Connection::connect(daemon.socket_path().string());
+  const auto error = wait_for<protocol::ErrorMessage>(third, 5s);
+  ASSERT_TRUE(error);
+  EXPECT_NE(error->message.find("too many clients"), std::string::npos);
+  EXPECT_THROW(third.read(2s), Error);  // then closed
+  a.send_line("?STATUS;\n");
+  const auto status = wait_for<protocol::Status>(a, 5s);
+  ASSERT_TRUE(status);
+  EXPECT_EQ(status->clients, 2);
+}
+
+// A peer that is neither root nor in the socket's group may watch but not calibrate.
+TEST(DaemonProtocol, ControlCommandsAreRefusedForAnUnprivilegedPeer) {
+  if (::geteuid() != 0)
+    GTEST_SKIP() << "needs root to switch to user nobody";
+  const passwd* nobody = ::getpwnam("nobody");
+  if (nobody == nullptr)
+    GTEST_SKIP() << "no user nobody";
+  TempDir dir;
+  std::string config = fast_sim_config(dir.path());
+  config.replace(config.find("[socket]\n"), 9, "[socket]\nmode = \"0666\"\n");
+  DaemonProcess daemon(dir.path(), config);
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    // Exit codes: 0 as expected, 10+ which step failed.
+    if (::setgroups(0, nullptr) != 0 || ::setgid(nobody->pw_gid) != 0 ||
+        ::setuid(nobody->pw_uid) != 0)
+      ::_exit(10);
+    try {
+      auto c = protocol::Connection::connect(daemon.socket_path().string());
+      if (!c.read_until<protocol::Version>(5s))
+        ::_exit(11);
+      for (const char* cmd : {"?CALIBRATE;\n", "?FINISH;\n", "?CANCEL;\n"}) {
+        c.send_line(cmd);
+        const auto e = wait_for<protocol::ErrorMessage>(c, 5s);
+        if (!e || e->message.find("permission denied") == std::string::npos)
+          ::_exit(12);
+      }
+      c.send_line("?STATUS;\n");
+      const auto s = wait_for<protocol::Status>(c, 5s);
+      ::_exit(s && s->state == "streaming" ? 0 : 13);
+    } catch (...) {
+      ::_exit(14);
+    }
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << daemon.log();
+  // Root, on the other hand, may.
+  auto root = daemon.connect();
+  root.send_line("?CALIBRATE;\n");
+  const auto s = wait_for<protocol::Status>(root, 5s);
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->state, "calibrating");
+}
+
+TEST(DaemonConfig, ShippedConfigurationIsValid) {
+  const auto r =
+      run_program({ACCELCALD_PATH, "--config",
+                   std::string(ACCELCAL_SOURCE_DIR) + "/config/accelcald.toml", "--check-config"},
+                  10s);
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("configuration OK"), std::string::npos);
+}
+
+TEST(DaemonConfig, BadConfigurationNamesFileLineAndColumn) {
+  TempDir dir;
+  const auto path = dir.path() / "bad.toml";
+  std::ofstream(path) << "[sensor]\nkind = \"sim\"\nrate_hz = \"fast\"\n";
+  auto r = run_program({ACCELCALD_PATH, "--config", path.string(), "--check-config"}, 10s);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find(path.string() + ":3:11"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("rate_hz"), std::string::npos) << r.output;
+
+  std::ofstream(path) << "[socket]\npaht = \"/tmp/x\"\n";
+  r = run_program({ACCELCALD_PATH, "--config", path.string(), "--check-config"}, 10s);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find(path.string() + ":2:1"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("unknown key 'paht'"), std::string::npos) << r.output;
+
+  std::ofstream(path) << "[calibration\n";
+  r = run_program({ACCELCALD_PATH, "--config", path.string(), "--check-config"}, 10s);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find(path.string() + ":1:"), std::string::npos) << r.output;
+
+  // Command-line overrides are checked the same way.
+  r = run_program({ACCELCALD_PATH, "--check-config", "-o", "sensor.kind=spi"}, 10s);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("\"spi\" is not one of"), std::string::npos) << r.output;
+}
+
+TEST(DaemonAccelctl, StatusAndShowWork) {
+  TempDir dir;
+  DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  const std::string sock = daemon.socket_path().string();
+  auto r = run_program({ACCELCTL_PATH, "--socket", sock, "status", "--json"}, 10s);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto status = protocol::decode(r.output);
+  ASSERT_TRUE(std::holds_alternative<protocol::Status>(status));
+  r = run_program({ACCELCTL_PATH, "--socket", sock, "watch", "--count", "5", "--json"}, 10s);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 5 + 1);  // WATCH echo + 5
+  r = run_program({ACCELCTL_PATH, "--socket", sock, "show"}, 10s);
+  EXPECT_EQ(r.status, 1);  // nothing stored yet
+  EXPECT_NE(r.output.find("no calibration stored"), std::string::npos) << r.output;
+  r = run_program({ACCELCTL_PATH, "--socket", sock, "finish"}, 10s);
+  EXPECT_EQ(r.status, 1);  // no session running: refused
+  EXPECT_NE(r.output.find("no calibration is running"), std::string::npos) << r.output;
+  r = run_program({ACCELCTL_PATH, "--socket", sock, "record", (dir.path() / "rec.csv").string(),
+                   "--count", "20"},
+                  10s);
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream csv(dir.path() / "rec.csv");
+  std::string line;
+  int data_lines = 0;
+  while (std::getline(csv, line))
+    data_lines += (!line.empty() && line[0] != '#' && line[0] != 't') ? 1 : 0;
+  EXPECT_EQ(data_lines, 20);
+}
+
+}  // namespace
+}  // namespace accelcal::test

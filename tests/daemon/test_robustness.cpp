@@ -1,0 +1,166 @@
+// Clients that misbehave and a sensor that fails: the daemon keeps serving everyone else.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/socket.h>
+
+#include <thread>
+
+#include "accelcal/error.hpp"
+#include "daemon_process.hpp"
+
+namespace accelcal::test {
+namespace {
+
+std::string with_socket_limits(const std::filesystem::path& dir, const std::string& limits,
+                               const std::string& extra = "") {
+  std::string config = fast_sim_config(dir, extra);
+  config.replace(config.find("[socket]\n"), 9, "[socket]\n" + limits);
+  return config;
+}
+
+TEST(DaemonRobustness, ClientThatStopsReadingIsDroppedAndOthersLoseNothing) {
+  TempDir dir;
+  // 100 Hz x 20 = 2000 samples per wall second; the stalled client is cut off after 300 losses.
+  DaemonProcess daemon(dir.path(),
+                       with_socket_limits(dir.path(), "queue_messages = 16\ndrop_limit = 300\n"));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  auto stalled = daemon.connect();
+  const int small = 4096;
+  ::setsockopt(stalled.fd(), SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+  stalled.send_line("?WATCH={\"enable\":true};\n");
+  auto reader = daemon.connect();
+  reader.send_line("?WATCH={\"enable\":true};\n");
+  ASSERT_TRUE(wait_for<protocol::Watch>(reader, 5s));
+  std::optional<std::uint64_t> last_seq;
+  std::uint64_t gaps = 0, samples = 0, overflows = 0;
+  const auto until = std::chrono::steady_clock::now() + 3s;
+  while (std::chrono::steady_clock::now() < until) {
+    auto m = reader.read(1s);
+    ASSERT_TRUE(m);
+    if (auto* s = std::get_if<protocol::Sample>(&*m)) {
+      if (last_seq && s->seq != *last_seq + 1)
+        ++gaps;
+      last_seq = s->seq;
+      ++samples;
+    }
+    overflows += std::holds_alternative<protocol::Overflow>(*m) ? 1 : 0;
+  }
+  EXPECT_GT(samples, 1000u);
+  // The server never dropped a sample for this client (a sequence gap could only come from
+  // the sensor itself: the FIFO overflows when the loop stalls for 64 ms of wall time here).
+  EXPECT_EQ(overflows, 0u);
+  EXPECT_LE(gaps, 2u);
+  // The stalled client was told what it lost, then disconnected: draining its socket ends in
+  // EOF.
+  bool closed = false;
+  std::uint64_t told = 0;
+  try {
+    for (int i = 0; i < 100000; ++i) {
+      auto m = stalled.read(2s);
+      if (!m)
+        break;
+      if (auto* o = std::get_if<protocol::Overflow>(&*m))
+        told += o->dropped;
+    }
+  } catch (const Error&) {
+    closed = true;
+  }
+  EXPECT_TRUE(closed) << daemon.log();
+  EXPECT_NE(daemon.log().find("not reading"), std::string::npos);
+  reader.send_line("?STATUS;\n");
+  const auto status = wait_for<protocol::Status>(reader, 5s);
+  ASSERT_TRUE(status);
+  EXPECT_EQ(status->clients, 1);
+  (void)told;
+}
+
+TEST(DaemonRobustness, SlowReaderIsToldHowManySamplesItLost) {
+  TempDir dir;
+  DaemonProcess daemon(dir.path(),
+                       with_socket_limits(dir.path(), "queue_messages = 8\ndrop_limit = 100000\n"));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  auto slow = daemon.connect();
+  const int small = 4096;
+  ::setsockopt(slow.fd(), SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+  slow.send_line("?WATCH={\"enable\":true};\n");
+  std::this_thread::sleep_for(1s);  // fall behind
+  std::optional<protocol::Overflow> overflow;
+  std::optional<std::uint64_t> before, after;
+  for (int i = 0; i < 20000 && !after; ++i) {
+    auto m = slow.read(2s);
+    ASSERT_TRUE(m);
+    if (auto* s = std::get_if<protocol::Sample>(&*m))
+      (overflow ? after : before) = s->seq;
+    if (auto* o = std::get_if<protocol::Overflow>(&*m); o && !overflow)
+      overflow = *o;
+  }
+  ASSERT_TRUE(overflow);
+  ASSERT_TRUE(before && after);
+  // Exactly the samples between the last one before the notice and the first after it.
+  EXPECT_EQ(*after - *before - 1, overflow->dropped);
+}
+
+TEST(DaemonRobustness, VanishingClientsDoNotDisturbTheDaemon) {
+  TempDir dir;
+  DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  for (int i = 0; i < 20; ++i) {
+    auto c = protocol::Connection::connect(daemon.socket_path().string());
+    c.send_line(i % 2 ? "?WATCH={\"enable\":true};\n" : "?STAT");  // half a command, then gone
+    if (i % 3 == 0)
+      ::shutdown(c.fd(), SHUT_RDWR);
+  }
+  auto c = daemon.connect();
+  c.send_line("?WATCH={\"enable\":true};\n");
+  EXPECT_TRUE(wait_for<protocol::Sample>(c, 5s));
+  c.send_line("?STATUS;\n");
+  const auto status =
+      wait_for<protocol::Status>(c, 5s, [](const auto& s) { return s.clients == 1; });
+  EXPECT_TRUE(status) << daemon.log();
+}
+
+TEST(DaemonRobustness, SensorDisconnectIsReportedAndStreamingResumes) {
+  TempDir dir;
+  // At x20: the chip is gone from 2 to 4 simulated seconds (0.1 to 0.2 s of wall time after
+  // start, give or take the start-up).
+  DaemonProcess daemon(dir.path(), fast_sim_config(dir.path(), R"([[sim.fault]]
+kind = "disconnect"
+at_s = 20.0
+duration_s = 20.0
+)"));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  auto c = daemon.connect();
+  c.send_line("?WATCH={\"enable\":true};\n");
+  const auto first = wait_for<protocol::Sample>(c, 5s);
+  ASSERT_TRUE(first);
+  const auto lost =
+      wait_for<protocol::Status>(c, 10s, [](const auto& s) { return s.sensor == "lost"; });
+  ASSERT_TRUE(lost) << daemon.log();
+  ASSERT_TRUE(lost->message);
+  const auto back =
+      wait_for<protocol::Status>(c, 10s, [](const auto& s) { return s.sensor == "ok"; });
+  ASSERT_TRUE(back) << daemon.log();
+  const auto resumed = wait_for<protocol::Sample>(c, 5s);
+  ASSERT_TRUE(resumed);
+  EXPECT_GT(resumed->seq, first->seq);
+  c.send_line("?STATUS;\n");
+  const auto status = wait_for<protocol::Status>(c, 5s);
+  ASSERT_TRUE(status);
+  EXPECT_GE(status->sensor_resets, 2u);  // the first start and the recovery
+  EXPECT_GT(status->sensor_errors, 0u);
+}
+
+TEST(DaemonRobustness, TermStopsCleanlyAndRemovesTheSocket) {
+  TempDir dir;
+  DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  auto c = daemon.connect();
+  daemon.signal(SIGTERM);
+  const auto status = daemon.wait_exit(10s);
+  ASSERT_TRUE(status);
+  EXPECT_EQ(*status, 0);
+  EXPECT_FALSE(std::filesystem::exists(daemon.socket_path()));
+}
+
+}  // namespace
+}  // namespace accelcal::test

@@ -1,0 +1,108 @@
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "accelcal/error.hpp"
+#include "protocol/binary_sample.hpp"
+#include "protocol/codec.hpp"
+
+namespace accelcal::protocol {
+namespace {
+
+Sample example_sample() {
+  Sample s;
+  s.seq = 4711;
+  s.t_mono_ns = 12'345'678'901;
+  s.time_unix_s = 1'796'000'000.25;
+  s.acc_mps2 = {0.012345, -9.806650, 0.5};
+  s.raw_g = Vector3{0.0012, -1.0001, 0.051};
+  s.temp_c = 31.25;
+  s.calibrated = true;
+  return s;
+}
+
+TEST(Codec, SampleRoundTripsAtItsPrecision) {
+  const Sample s = example_sample();
+  const std::string line = encode(s);
+  ASSERT_EQ(line.back(), '\n');
+  EXPECT_EQ(line.find('\n'), line.size() - 1);
+  const Sample back = std::get<Sample>(decode(line));
+  EXPECT_EQ(back.seq, s.seq);
+  EXPECT_EQ(back.t_mono_ns, s.t_mono_ns);
+  for (std::size_t axis = 0; axis < 3; ++axis) {
+    EXPECT_NEAR(back.acc_mps2[axis], s.acc_mps2[axis], 1e-6);
+    EXPECT_NEAR((*back.raw_g)[axis], (*s.raw_g)[axis], 1e-7);
+  }
+  EXPECT_NEAR(*back.temp_c, 31.25, 0.005);
+  EXPECT_TRUE(back.calibrated);
+}
+
+TEST(Codec, FieldsWithoutValueAreLeftOutNeverNull) {
+  Sample s = example_sample();
+  s.raw_g.reset();
+  s.temp_c = std::nan("");
+  const std::string line = encode(s);
+  EXPECT_EQ(line.find("raw"), std::string::npos);
+  EXPECT_EQ(line.find("temp_c"), std::string::npos);
+  EXPECT_EQ(line.find("null"), std::string::npos);
+  const std::string status = encode(Status{});
+  EXPECT_EQ(status.find("null"), std::string::npos);
+  EXPECT_EQ(status.find("predicted_error_mg"), std::string::npos);
+}
+
+TEST(Codec, EveryClassRoundTrips) {
+  CalProgress p;
+  p.event = "solution";
+  p.orientations = 5;
+  p.predicted_error_mg = 2.5;
+  p.next_orientation = Vector3{0.0, 0.6, 0.8};
+  p.next_hint = "+Y+Z up";
+  const auto pb = std::get<CalProgress>(decode(encode(p)));
+  EXPECT_EQ(pb.event, "solution");
+  EXPECT_EQ(pb.orientations, 5u);
+  EXPECT_DOUBLE_EQ(*pb.predicted_error_mg, 2.5);
+  EXPECT_DOUBLE_EQ((*pb.next_orientation)[2], 0.8);
+  const CalResult r{true, "stored", nlohmann::json{{"model", "auto"}}};
+  const auto rb = std::get<CalResult>(decode(encode(r)));
+  EXPECT_TRUE(rb.accepted);
+  EXPECT_EQ(rb.calibration["model"], "auto");
+  EXPECT_EQ(std::string(class_name(decode(encode(Overflow{3, 9})))), "OVERFLOW");
+  EXPECT_EQ(std::get<ErrorMessage>(decode(encode(ErrorMessage{"x\ny"}))).message, "x\ny");
+  EXPECT_EQ(std::get<Version>(decode(encode(Version{"0.1.0"}))).proto_major, kProtocolMajor);
+}
+
+TEST(Codec, DecodeNamesWhatIsWrong) {
+  try {
+    decode(R"({"class":"SAMPLE","seq":1})");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("SAMPLE field 't_mono': missing"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(decode(R"({"class":"NOPE"})"), Error);
+  EXPECT_THROW(decode("{not json"), Error);
+}
+
+TEST(BinarySample, RecordMatchesTheDocumentedLayout) {
+  const Sample s = example_sample();
+  const BinarySample record = to_binary(s, *s.raw_g);
+  std::array<std::byte, sizeof(BinarySample)> bytes{};
+  std::memcpy(bytes.data(), &record, sizeof record);
+  EXPECT_EQ(static_cast<char>(bytes[0]), 'A');
+  std::uint64_t seq = 0;
+  std::memcpy(&seq, bytes.data() + 8, 8);
+  EXPECT_EQ(seq, s.seq);
+  float az = 0;
+  std::memcpy(&az, bytes.data() + 24 + 8, 4);
+  EXPECT_FLOAT_EQ(az, 0.5f);
+  const auto back = from_binary(bytes);
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->t_mono_ns, s.t_mono_ns);
+  EXPECT_TRUE(back->calibrated);
+  EXPECT_FLOAT_EQ(static_cast<float>(*back->temp_c), 31.25f);
+  bytes[0] = std::byte{'{'};
+  EXPECT_FALSE(from_binary(bytes));
+}
+
+}  // namespace
+}  // namespace accelcal::protocol
