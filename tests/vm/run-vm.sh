@@ -80,7 +80,7 @@ EOF
 fi
 
 # --- cached artifacts: gpio-sim module and initramfs ------------------------------------
-cache=${ACCELCAL_VM_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/accelcal}
+cache=${ACCELCAL_VM_CACHE:-${XDG_CACHE_HOME:-${HOME:-/tmp}/.cache}/accelcal}
 mkdir -p "$cache"
 t0=$(now)
 gpio_sim_ko=$("$here/build-gpio-sim.sh" "$kver" "$cache") || fail "building gpio-sim failed (see above)"

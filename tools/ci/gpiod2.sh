@@ -26,7 +26,7 @@ die() { echo "gpiod2: FAIL: $*" >&2; exit 1; }
 . /etc/os-release
 codename=${VERSION_CODENAME:?no VERSION_CODENAME in /etc/os-release}
 suite=$codename-backports
-prefix=${ACCELCAL_GPIOD2_PREFIX:-${XDG_CACHE_HOME:-$HOME/.cache}/accelcal/libgpiod2-$codename}
+prefix=${ACCELCAL_GPIOD2_PREFIX:-${XDG_CACHE_HOME:-${HOME:-/tmp}/.cache}/accelcal/libgpiod2-$codename}
 multiarch=$(dpkg-architecture -qDEB_HOST_MULTIARCH 2>/dev/null || gcc -print-multiarch)
 pcdir=$prefix/usr/lib/$multiarch/pkgconfig
 
