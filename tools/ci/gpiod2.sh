@@ -80,9 +80,11 @@ echo "gpiod2: using libgpiod $got from $prefix" >&2
 
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+mkdir -p "$build"
 PKG_CONFIG_PATH=$pcdir${PKG_CONFIG_PATH:+:$PKG_CONFIG_PATH} \
   cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" \
-  -DACCELCAL_BUILD_BENCHMARKS=OFF >/dev/null || die "configuring $build against libgpiod $got failed"
+  -DACCELCAL_BUILD_BENCHMARKS=OFF > "$build.configure.log" 2>&1 \
+  || { cat "$build.configure.log" >&2; die "configuring $build against libgpiod $got failed"; }
 grep -q "ACCELCAL_GPIOD_API:STRING=2" "$build/CMakeCache.txt" \
   || die "$build did not pick libgpiod 2 (ACCELCAL_GPIOD_API in CMakeCache.txt)"
 
