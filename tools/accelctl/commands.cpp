@@ -12,6 +12,8 @@
 
 #include "accelcal/error.hpp"
 #include "format.hpp"
+#include "io/calibration_file.hpp"
+#include "io/calibration_json.hpp"
 #include "io/sample_writer.hpp"
 #include "protocol/codec.hpp"
 #include "protocol/command.hpp"
@@ -134,7 +136,7 @@ int cmd_control(const Common& c, const std::string& name) {
   return kExitOk;
 }
 
-int cmd_show(const Common& c) {
+int cmd_show(const Common& c, const std::string& truth_file) {
   Connection connection = connect(c);
   connection.send(command(CommandKind::kCalibration));
   const protocol::CalibrationInfo info = reply<protocol::CalibrationInfo>(connection, c);
@@ -147,7 +149,18 @@ int cmd_show(const Common& c) {
   if (info.path)
     std::cout << "file:       " << *info.path << "\n";
   std::cout << format_calibration(info.calibration);
-  return info.calibration.is_null() ? kExitFailure : kExitOk;
+  if (info.calibration.is_null())
+    return kExitFailure;
+  if (!truth_file.empty()) {
+    const Calibration truth = io::load_calibration(truth_file);
+    const Calibration stored = io::calibration_from_json(info.calibration, "CALIBRATION");
+    std::cout << fmt::format(
+        "vs truth:   achieved RMS error {:.3f} mg over all directions (predicted {:.3f} mg; "
+        "uncorrected {:.1f} mg)\n",
+        rms_error_mg(stored, truth), stored.quality.predicted_rms_error_mg,
+        rms_error_mg(Calibration::nominal(InputUnits::kG, truth.gravity_mps2), truth));
+  }
+  return kExitOk;
 }
 
 int cmd_record(const Common& c, const std::string& file, std::uint64_t count, double duration_s) {

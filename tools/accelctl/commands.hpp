@@ -23,7 +23,9 @@ int cmd_status(const Common& c);
 int cmd_watch(const Common& c, bool raw, bool binary, std::uint64_t count);
 int cmd_calibrate(const Common& c, bool start, double max_wait_s);
 int cmd_control(const Common& c, const std::string& command);  // "FINISH", "CANCEL", "CALIBRATE"
-int cmd_show(const Common& c);
+// truth_file: a simulated sensor's true error (calibration JSON): also prints the error the
+// stored calibration achieves against it, over all directions.
+int cmd_show(const Common& c, const std::string& truth_file);
 int cmd_record(const Common& c, const std::string& file, std::uint64_t count, double duration_s);
 
 }  // namespace accelcal::accelctl

@@ -44,6 +44,10 @@ int main(int argc, char** argv) {
 
   auto* show = app.add_subcommand("show", "the stored calibration");
   show->add_flag("--json", common.json, "print the calibration file's JSON");
+  std::string truth;
+  show->add_option(
+      "--truth", truth,
+      "simulator's true error (calibration JSON): print the achieved error against it");
 
   std::string file;
   double duration_s = 0.0;
@@ -71,7 +75,7 @@ int main(int argc, char** argv) {
     if (cancel->parsed())
       return cmd_control(common, "CANCEL");
     if (show->parsed())
-      return cmd_show(common);
+      return cmd_show(common, truth);
     if (record->parsed())
       return cmd_record(common, file, count, duration_s);
   } catch (const accelcal::Error& e) {
