@@ -11,7 +11,7 @@ packages=(
   nlohmann-json3-dev libtomlplusplus-dev libcli11-dev libfmt-dev libspdlog-dev
   libgpiod-dev gpiod libsystemd-dev systemd
   i2c-tools libi2c-dev
-  python3
+  python3 hyperfine
 )
 if [[ "${1:-}" == "--vm" ]]; then
   packages+=(qemu-system-x86 linux-image-amd64 linux-headers-amd64 linux-source-6.1

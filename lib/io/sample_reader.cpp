@@ -1,6 +1,11 @@
 #include "io/sample_reader.hpp"
 
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <array>
+#include <cstdint>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -146,14 +151,36 @@ std::size_t parse_fields(const LineCursor& c, std::size_t expected,
   return n;
 }
 
+// Faults in the pages of a freshly reserved buffer with one madvise call instead of one page
+// fault per 4 KiB (expensive in a VM). A hint only: kernels before 5.14 ignore it.
+template <typename T>
+void prefault(std::vector<T>& v) {
+#ifdef MADV_POPULATE_WRITE
+  const long page = ::sysconf(_SC_PAGESIZE);
+  if (page <= 0 || v.capacity() * sizeof(T) < static_cast<std::size_t>(page) * 16)
+    return;
+  const auto begin = reinterpret_cast<std::uintptr_t>(v.data());
+  const auto end = begin + v.capacity() * sizeof(T);
+  const auto first = begin & ~(static_cast<std::uintptr_t>(page) - 1);
+  // Errors are ignored: the pages then fault in one by one as usual.
+  (void)::madvise(reinterpret_cast<void*>(first), end - first, MADV_POPULATE_WRITE);
+#else
+  (void)v;
+#endif
+}
+
 }  // namespace
 
 SampleFile parse_samples(std::string_view text, const std::string& source) {
   SampleFile file;
   file.source = source;
-  // About 40 characters per line in typical files; one reservation avoids most regrowth.
-  file.samples.reserve(text.size() / 40 + 16);
-  file.lines.reserve(text.size() / 40 + 16);
+  // One exact reservation (counting newlines is ~20x cheaper than parsing).
+  const std::size_t max_lines =
+      static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
+  file.samples.reserve(max_lines);
+  file.lines.reserve(max_lines);
+  prefault(file.samples);
+  prefault(file.lines);
   std::size_t expected = 0;  // columns per line, fixed by the header or the first data line
   std::size_t expected_line = 0;
   bool header_allowed = true;
@@ -213,7 +240,7 @@ SampleFile parse_samples(std::string_view text, const std::string& source) {
     s.v = Eigen::Vector3d(v[1], v[2], v[3]);
     if (expected == kMaxColumns)
       s.temp_c = v[4];
-    file.lines.push_back(c.line);
+    file.lines.push_back(static_cast<std::uint32_t>(c.line));
   }
   if (file.samples.empty()) {
     throw FormatError(source, "",
@@ -225,6 +252,10 @@ SampleFile parse_samples(std::string_view text, const std::string& source) {
 }
 
 SampleFile read_samples(const std::string& path) {
+  if (MappedFile::can_map(path)) {
+    const MappedFile mapped(path);
+    return parse_samples(mapped.text(), path);
+  }
   const std::string content = read_whole_file(path);
   return parse_samples(content, path == "-" ? "<stdin>" : path);
 }

@@ -1,11 +1,13 @@
 #include "io/whole_file.hpp"
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <utility>
 
 #include "accelcal/error.hpp"
 #include "io/unique_fd.hpp"
@@ -39,6 +41,46 @@ std::string read_whole_file(const std::string& path) {
   }
   content.resize(used);
   return content;
+}
+
+bool MappedFile::can_map(const std::string& path) {
+  struct stat st {};
+  return path != "-" && ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0;
+}
+
+MappedFile::MappedFile(const std::string& path) {
+  UniqueFd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+  if (!fd)
+    throw SystemError(path, "cannot open", errno);
+  struct stat st {};
+  if (::fstat(fd.get(), &st) != 0)
+    throw SystemError(path, "cannot stat", errno);
+  size_ = static_cast<std::size_t>(st.st_size);
+  if (size_ == 0)
+    return;
+  data_ = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd.get(), 0);
+  if (data_ == MAP_FAILED) {
+    data_ = nullptr;
+    throw SystemError(path, "cannot map", errno);
+  }
+}
+
+MappedFile::MappedFile(MappedFile&& other) noexcept
+    : data_(std::exchange(other.data_, nullptr)), size_(std::exchange(other.size_, 0)) {}
+
+MappedFile& MappedFile::operator=(MappedFile&& other) noexcept {
+  if (this != &other) {
+    if (data_ != nullptr)
+      ::munmap(data_, size_);
+    data_ = std::exchange(other.data_, nullptr);
+    size_ = std::exchange(other.size_, 0);
+  }
+  return *this;
+}
+
+MappedFile::~MappedFile() {
+  if (data_ != nullptr)
+    ::munmap(data_, size_);
 }
 
 }  // namespace accelcal::io
