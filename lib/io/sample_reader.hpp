@@ -18,7 +18,7 @@ namespace accelcal::io {
 struct SampleFile {
   std::string source;  // the name errors use ("-" reads as "<stdin>")
   std::vector<Sample> samples;
-  std::vector<std::uint32_t> lines;         // line number (1-based) of each sample, for messages
+  std::vector<std::uint32_t> lines;       // line number (1-based) of each sample, for messages
   bool has_temperature = false;           // five columns
   std::optional<InputUnits> units;        // from a `# units:` comment, if any
   std::vector<std::string> column_names;  // from the header line, empty without one
