@@ -49,6 +49,9 @@ set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
 set(CPACK_DEBIAN_PACKAGE_HOMEPAGE "https://github.com/accelcal/accelcal")
 
+# Debug information stays in the build tree: it is most of the binaries' size (RelWithDebInfo:
+# ~100 MB for accelcald on arm64), too much for a Pi's SD card.
+set(CPACK_STRIP_FILES TRUE)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 # The units use ProtectProc= (247) and PrivateIPC= (248); systemd-sysusers and
 # systemd-tmpfiles come with systemd. Debian 12 has 252, Debian 13 has 257.
