@@ -112,6 +112,8 @@ void SimulatedSensor::session_started() {
     return;  // keeps lying where it is
   start_operator(script_for_session());
   guided_active_ = config_.operator_mode == "guided";
+  session_active_ = true;
+  put_down_ = false;
   requested_ = static_cast<int>(
       std::min<std::size_t>(kGuidedOpening.size(), static_cast<std::size_t>(config_.poses)));
   answered_orientations_ = 0;
@@ -133,20 +135,28 @@ void SimulatedSensor::guidance(const Eigen::Vector3d& up_sensor, std::size_t ori
 
 void SimulatedSensor::session_ended() {
   guided_active_ = false;
+  session_active_ = false;
 }
 
 void SimulatedSensor::tick() {
   const std::int64_t chip_now = now_ns();
   const double now_s = static_cast<double>(chip_now - start_mono_ns_) * 1e-9;
-  // A guided pose that merged into an earlier orientation brings no new guidance: rather than
-  // wait forever, the operator tries a direction of its own.
-  if (guided_active_ && requested_ < config_.poses && !operator_->holds().empty()) {
+  if (session_active_ && !operator_->holds().empty()) {
     const sim::HoldTruth& last = operator_->holds().back();
     const double t = static_cast<double>(chip_now) * 1e-9 - op_t0_s_;
-    if (std::isinf(last.end_t_s) && t - last.start_t_s > 3.0 * config_.hold_s + 2.0) {
+    const double held = t - last.start_t_s;
+    if (std::isinf(last.end_t_s) && guided_active_ && requested_ < config_.poses &&
+        held > 3.0 * config_.hold_s + 2.0) {
+      // A guided pose that merged into an earlier orientation brings no new guidance: rather
+      // than wait forever, the operator tries a direction of its own.
       sim::Random rng = sim::Random::derived(config_.seed, static_cast<std::uint64_t>(requested_));
       if (operator_->request_pose(rng.unit_vector(), t))
         ++requested_;
+    } else if (std::isinf(last.end_t_s) && !put_down_ && held > config_.hold_s + 1.0 &&
+               (!guided_active_ || requested_ >= config_.poses)) {
+      // The script is done: the operator puts the sensor down flat, which ends the last hold
+      // (a hold counts once the sensor moves on).
+      put_down_ = operator_->request_pose(Eigen::Vector3d::UnitZ(), t);
     }
   }
   if (next_fault_ < config_.faults.size()) {

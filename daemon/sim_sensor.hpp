@@ -57,6 +57,8 @@ class SimulatedSensor {
   double last_request_t_s_ = 0.0;
   double op_t0_s_ = 0.0;  // chip time (s) at which the current operator's t = 0
   bool guided_active_ = false;
+  bool session_active_ = false;
+  bool put_down_ = false;  // the operator laid the sensor down after its script
   std::size_t next_fault_ = 0;
   bool fault_active_ = false;
 };

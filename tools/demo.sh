@@ -1,21 +1,24 @@
 #!/usr/bin/env bash
-# The README's main command (until the daemon exists): installs the packages, builds accelcal,
-# simulates an operator turning an MPU6050 with random true errors (within the datasheet
-# tolerances) through hand-held poses, solves the recording, and prints the achieved error
-# against the simulator's truth (RMS over the whole sphere, mg) beside the solver's prediction.
-# Usage: tools/demo.sh [--seed N] [--poses N] [--build-dir DIR]
-# Exits non-zero when a step fails (build, simulate, or no acceptable calibration).
+# The README's main command: installs the packages, builds accelcal, starts accelcald on the
+# register-level simulated MPU6050 (true errors drawn at random within the datasheet
+# tolerances and unknown to the daemon), runs `accelctl calibrate` while the simulated operator
+# follows the daemon's next-orientation guidance (closed loop), then shows corrected samples
+# and the achieved error against the simulator's truth. For contrast, a second session where
+# the operator only turns the sensor through the six faces.
+# Usage: tools/demo.sh [--seed N] [--time-scale X] [--build-dir DIR]
+#   --time-scale X  simulated seconds per real second (default 4; 1 = real time)
+# Exits non-zero when a step fails (build, daemon, or no acceptable calibration).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build="$here/build"
 seed=$(( $(date +%s) % 100000 ))
-poses=12
+time_scale=4
 while (($#)); do
   case "$1" in
     --seed) seed=$2; shift 2 ;;
-    --poses) poses=$2; shift 2 ;;
+    --time-scale) time_scale=$2; shift 2 ;;
     --build-dir) build=$2; shift 2 ;;
-    -h|--help) sed -n '2,7p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
     *) echo "demo: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -24,25 +27,90 @@ done
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" >/dev/null
-cmake --build "$build" -j "$(nproc)" --target accelcal
+cmake --build "$build" -j "$(nproc)" --target accelcal accelcald accelctl
 accelcal="$build/tools/accelcal/accelcal"
+accelcald="$build/daemon/accelcald"
+accelctl="$build/tools/accelctl/accelctl"
 
 work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+daemon_pid=""
+stop_daemon() {
+  if [[ -n "$daemon_pid" ]] && kill -0 "$daemon_pid" 2>/dev/null; then
+    kill "$daemon_pid"
+    wait "$daemon_pid" 2>/dev/null || true
+  fi
+  daemon_pid=""
+}
+trap 'stop_daemon; rm -rf "$work"' EXIT
+
+# The simulated sensor's true error (the daemon only gets it through the simulated chip).
+"$accelcal" simulate --seed "$seed" --poses 1 --truth-out "$work/truth.json" -o /dev/null 2>/dev/null
+
+# Starts accelcald on the simulated chip with the given operator; $1 = name, $2 = operator,
+# $3 = orientations after which the session ends, $4 = the gate's max predicted error (mg).
+start_daemon() {
+  local name=$1 operator=$2 orientations=$3 gate_mg=$4
+  mkdir -p "$work/$name"
+  cat > "$work/$name/accelcald.toml" <<TOML
+[sensor]
+kind = "sim"
+rate_hz = 200
+[sim]
+truth = "$work/truth.json"
+seed = $seed
+operator = "$operator"
+poses = $orientations
+hold_s = 4.0
+turn_s = 1.5
+time_scale = $time_scale
+[calibration]
+state_directory = "$work/$name/state"
+start_when_uncalibrated = false
+max_orientations = $orientations
+target_error_mg = 0.5
+max_predicted_error_mg = $gate_mg
+[socket]
+path = "$work/$name/accelcald.sock"
+[logging]
+level = "warn"
+TOML
+  "$accelcald" --config "$work/$name/accelcald.toml" 2>"$work/$name/accelcald.log" &
+  daemon_pid=$!
+  for _ in $(seq 100); do
+    [[ -S "$work/$name/accelcald.sock" ]] && return 0
+    sleep 0.1
+  done
+  echo "demo: accelcald did not start:" >&2
+  cat "$work/$name/accelcald.log" >&2
+  exit 1
+}
 
 echo
-echo "== Simulated session: seed $seed, $poses hand-held poses of 3 s, 3.5 mg noise at 100 Hz"
-"$accelcal" simulate --seed "$seed" --poses "$poses" --hand-held \
-  --truth-out "$work/truth.json" -o "$work/session.csv"
-echo "   recording: $(grep -vc '^#' "$work/session.csv") lines; true error drawn at random (kept from the solver)"
+echo "== accelcald on a simulated MPU6050 (seed $seed, 200 Hz, 3.5 mg noise, time x$time_scale)"
+start_daemon guided guided 9 10
+sock="$work/guided/accelcald.sock"
+"$accelctl" --socket "$sock" status
+echo
+echo "== accelctl calibrate: the simulated operator holds each pose 4 s and turns where told"
+"$accelctl" --socket "$sock" calibrate --max-wait 600
+echo
+sleep 1  # let the operator finish putting the sensor down
+echo "== Corrected samples, sensor lying still (accelctl watch --count 5)"
+"$accelctl" --socket "$sock" watch --count 5
+echo
+echo "== The stored calibration against the simulator's truth"
+"$accelctl" --socket "$sock" show --truth "$work/truth.json" | tail -2
+stop_daemon
 
 echo
-echo "== accelcal solve (summary; the calibration JSON goes to $work/calibration.json)"
-"$accelcal" solve "$work/session.csv" --truth "$work/truth.json" -o "$work/calibration.json"
-
-echo
-echo "== For contrast: the six faces alone (cross-axis terms unobservable without tilted poses)"
-"$accelcal" simulate --seed "$seed" --poses faces --hand-held \
-  --truth-out "$work/truth-faces.json" -o "$work/faces.csv"
-"$accelcal" solve -q "$work/faces.csv" --truth "$work/truth-faces.json" \
-  -o "$work/calibration-faces.json" || true
+echo "== For contrast: the six faces alone (cross-axis terms stay at their prior; the quality"
+echo "   gate is relaxed to 100 mg for this run so the result is stored and can be compared)"
+start_daemon faces faces 6 100
+sock="$work/faces/accelcald.sock"
+"$accelctl" --socket "$sock" calibrate --json --max-wait 600 >"$work/faces/result.json" || true
+if grep -q '"accepted":true' "$work/faces/result.json"; then
+  "$accelctl" --socket "$sock" show --truth "$work/truth.json" | tail -1
+else
+  echo "   six-face result not accepted: $(head -c 300 "$work/faces/result.json")"
+fi
+stop_daemon
