@@ -81,7 +81,12 @@ TEST(SeedFormulation, ManyNoisyPosesAgreeWithNormForm) {
   const Eigen::Vector3d k_norm = norm_form_k(holds);
   EXPECT_LT((seed.k - k_norm).cwiseAbs().maxCoeff(), 1e-7)
       << seed.k.transpose() << " vs " << k_norm.transpose();
-  EXPECT_LT((seed.k - kTrueK).cwiseAbs().maxCoeff(), 3e-4);
+  // k_a is fixed by the holds' projections on axis a: for random directions E[u_a^4] = 1/5,
+  // so its standard error is (sigma of a hold mean / g) * sqrt(5 / N). Four of them.
+  const double relative_sigma_of_mean = 0.0343 / std::sqrt(300.0) / kG;
+  const double k_standard_error =
+      relative_sigma_of_mean * std::sqrt(5.0 / static_cast<double>(dirs.size()));
+  EXPECT_LT((seed.k - kTrueK).cwiseAbs().maxCoeff(), 4.0 * k_standard_error);
 }
 
 TEST(SeedFormulation, MinusYTargetWithGammaZeroOnlyReachesTheYZCircle) {

@@ -159,10 +159,7 @@ built=$(date +%s)
 # - LinuxI2cBus.NotAnAdapterIsSaidSo: qemu-user does not translate the I2C ioctls and answers
 #   ENOSYS where the kernel says ENOTTY (an emulator limit; the bus is tested on a real kernel
 #   by the vm tests).
-# - SeedFormulation.ManyNoisyPosesAgreeWithNormForm: its fixed 3e-4 bound on a noisy fit holds
-#   on x86-64 but not on aarch64 (3.2e-4, last-bit differences in the arithmetic amplified by
-#   the noise); tests/solver is to derive the bound from the noise level instead.
-exclude=${ACCELCAL_ARM64_CTEST_EXCLUDE-'^(LinuxI2cBus\.NotAnAdapterIsSaidSo|SeedFormulation\.ManyNoisyPosesAgreeWithNormForm)$'}
+exclude=${ACCELCAL_ARM64_CTEST_EXCLUDE-'^LinuxI2cBus\.NotAnAdapterIsSaidSo$'}
 cd "$build"
 status=0
 ctest -L unit ${exclude:+-E "$exclude"} --output-on-failure -j "$jobs" "$@" || status=$?
