@@ -122,6 +122,7 @@ calib::SolverOptions Session::solver_options() const {
   options.gravity_mps2 = gravity_mps2_;
   options.units = InputUnits::kG;
   options.max_residual_rms_mg = config_.max_residual_rms_mg;
+  options.distinct_angle_deg = config_.distinct_angle_deg;  // the gate counts at this angle
   return options;
 }
 
@@ -165,6 +166,7 @@ ControlOutcome Session::start(std::string_view /*source*/) {
   detector_options.min_hold_s = config_.still_s;
   detector_.emplace(detector_options);
   set_.emplace(calib::OrientationSetOptions{.max_angle_deg = config_.distinct_angle_deg});
+  solve_set_.emplace(calib::OrientationSetOptions{.max_angle_deg = kSolveMergeAngleDeg});
   have_start_t_ = false;
   latest_.reset();
   solved_orientations_ = 0;
@@ -218,6 +220,7 @@ void Session::push(const Sample& sample) {
 void Session::on_segment(const Segment& segment) {
   const std::size_t before = set_->size();
   const bool is_new = set_->add(segment);
+  solve_set_->add(segment);
   protocol::CalProgress p = progress_base(is_new ? "orientation" : "revisit");
   p.hold_progress = 1.0;
   p.gravity = to_array(set_->direction(set_->last_index()));
@@ -241,7 +244,7 @@ void Session::submit(bool final) {
   SolveJob job;
   job.id = next_job_id_++;
   job.final = final;
-  job.orientations = set_->accepted();
+  job.orientations = solve_set_->accepted();
   job.options = solver_options();
   wanted_job_ = job.id;
   resolve_pending_ = false;
@@ -294,8 +297,10 @@ ControlOutcome Session::finish(std::string_view source, const std::string& why) 
   if (state_ != SessionState::kCalibrating)
     return {false, false,
             fmt::format("refused: no calibration is running ({})", to_string(state_))};
-  if (auto segment = detector_->flush())
+  if (auto segment = detector_->flush()) {
     set_->add(*segment);
+    solve_set_->add(*segment);
+  }
   timeout_timer_.disarm();
   const std::size_t have = set_->accepted_count();
   spdlog::info("{}: {}", source, why);

@@ -90,7 +90,12 @@ class Session final : public SessionControl {
   bool calibrated_ = false;
   SensorIdentity identity_;
   std::optional<calib::StaticDetector> detector_;
-  std::optional<calib::OrientationSet> set_;
+  std::optional<calib::OrientationSet> set_;  // distinct orientations (counted, announced)
+  // The holds the solver sees: merged only when within kSolveMergeAngleDeg, because the mean of
+  // two directions a few degrees apart lies inside the sphere and biases the fit (on the xsens
+  // recording a 10 deg merge is 4x worse than a 1 deg one; see docs/solver.md).
+  std::optional<calib::OrientationSet> solve_set_;
+  static constexpr double kSolveMergeAngleDeg = 1.0;
   double start_t_s_ = 0.0;
   double last_t_s_ = 0.0;
   bool have_start_t_ = false;
