@@ -18,8 +18,14 @@ std::string too_few_reason(std::size_t orientations, std::size_t needed, Model m
 }
 
 std::string gate_reason(const GateInputs& in, const SolverOptions& options) {
-  if (!in.converged)
-    return "the solver did not converge";
+  // A fit that did not converge with fewer distinct orientations than parameters failed
+  // because of the count: say that, it tells the operator what to do. A converged fit that is
+  // rank-deficient is named as such first, since its collapsed directions undercount.
+  if (!in.converged) {
+    return in.orientations < in.min_orientations
+               ? too_few_reason(in.orientations, in.min_orientations, options.model)
+               : "the solver did not converge";
+  }
   if (!in.covariance_ok)
     return "the orientations do not determine every parameter (rank-deficient): hold tilted poses";
   if (in.orientations < in.min_orientations)
