@@ -14,6 +14,7 @@ option(ACCELCAL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(ACCELCAL_WERROR "Treat warnings as errors" ON)
 
 include(GNUInstallDirs)
+include(${CMAKE_SOURCE_DIR}/cmake/add_rooms.cmake)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)

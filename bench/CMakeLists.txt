@@ -1,14 +1,2 @@
-# Each sub-folder with a CMakeLists.txt is one room; they are added in dependency order where listed.
-set(_ordered core calib sensor sim io protocol)
-file(GLOB _children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
-list(SORT _children)
-set(_rooms "")
-foreach(room IN LISTS _ordered _children)
-  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${room} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${room}/CMakeLists.txt)
-    list(APPEND _rooms ${room})
-  endif()
-endforeach()
-list(REMOVE_DUPLICATES _rooms)
-foreach(room IN LISTS _rooms)
-  add_subdirectory(${room})
-endforeach()
+# Every sub-folder with a CMakeLists.txt is one room (cmake/add_rooms.cmake).
+accelcal_add_rooms()
