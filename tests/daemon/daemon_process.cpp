@@ -180,8 +180,10 @@ RunResult run_program(const std::vector<std::string>& argv, std::chrono::millise
     }
     int status = 0;
     if (::waitpid(pid, &status, WNOHANG) == pid) {
-      while (::read(pipe_fds[0], buffer, sizeof buffer) > 0) {
-      }
+      // The child may have written its last words after our previous read: keep them.
+      ssize_t rest = 0;
+      while ((rest = ::read(pipe_fds[0], buffer, sizeof buffer)) > 0)
+        result.output.append(buffer, static_cast<std::size_t>(rest));
       result.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
       break;
     }
