@@ -10,7 +10,7 @@
 #include <memory>
 #include <unordered_map>
 
-#include "daemon/unique_fd.hpp"
+#include "accelcal/unique_fd.hpp"
 
 namespace accelcal::daemon {
 

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <initializer_list>
 
-#include "daemon/unique_fd.hpp"
+#include "accelcal/unique_fd.hpp"
 
 namespace accelcal::daemon {
 

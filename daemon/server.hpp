@@ -17,10 +17,10 @@
 #include <unordered_map>
 #include <vector>
 
+#include "accelcal/unique_fd.hpp"
 #include "daemon/config.hpp"
 #include "daemon/event_loop.hpp"
 #include "daemon/peer_access.hpp"
-#include "daemon/unique_fd.hpp"
 #include "protocol/command.hpp"
 #include "protocol/messages.hpp"
 

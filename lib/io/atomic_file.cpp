@@ -9,7 +9,7 @@
 #include <string>
 
 #include "accelcal/error.hpp"
-#include "io/unique_fd.hpp"
+#include "accelcal/unique_fd.hpp"
 
 namespace accelcal::io {
 

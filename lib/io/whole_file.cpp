@@ -10,7 +10,7 @@
 #include <utility>
 
 #include "accelcal/error.hpp"
-#include "io/unique_fd.hpp"
+#include "accelcal/unique_fd.hpp"
 
 namespace accelcal::io {
 
