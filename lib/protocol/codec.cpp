@@ -77,7 +77,18 @@ json to_json(const CalibrationInfo& m) {
 }
 
 json to_json(const Watch& m) {
-  return {{"class", "WATCH"}, {"enable", m.enable}, {"raw", m.raw}, {"binary", m.binary}};
+  return {{"class", "WATCH"},
+          {"enable", m.enable},
+          {"raw", m.raw},
+          {"binary", m.binary},
+          {"shm", m.shm}};
+}
+
+json to_json(const SampleRing& m) {
+  return {{"class", "SAMPLE_RING"},
+          {"capacity", m.capacity},
+          {"record_size", m.record_size},
+          {"bytes", m.bytes}};
 }
 
 json to_json(const Overflow& m) {
@@ -224,8 +235,14 @@ Message decode(std::string_view line) {
     return CalibrationInfo{j.value("calibration", json()),
                            optional_field<std::string>(j, "CALIBRATION", "path")};
   if (cls == "WATCH")
+    // "shm" came with protocol 1.1: a 1.0 daemon leaves it out.
     return Watch{field<bool>(j, "WATCH", "enable"), field<bool>(j, "WATCH", "raw"),
-                 field<bool>(j, "WATCH", "binary")};
+                 field<bool>(j, "WATCH", "binary"),
+                 optional_field<bool>(j, "WATCH", "shm").value_or(false)};
+  if (cls == "SAMPLE_RING")
+    return SampleRing{field<std::uint32_t>(j, "SAMPLE_RING", "capacity"),
+                      field<std::uint32_t>(j, "SAMPLE_RING", "record_size"),
+                      field<std::uint64_t>(j, "SAMPLE_RING", "bytes")};
   if (cls == "OVERFLOW")
     return Overflow{field<std::uint64_t>(j, "OVERFLOW", "dropped"),
                     field<std::uint64_t>(j, "OVERFLOW", "total_dropped")};

@@ -40,10 +40,11 @@ Watch parse_watch(std::string_view body, std::size_t column) {
     bool* target = key == "enable"   ? &watch.enable
                    : key == "raw"    ? &watch.raw
                    : key == "binary" ? &watch.binary
+                   : key == "shm"    ? &watch.shm
                                      : nullptr;
     if (target == nullptr)
       throw Error(fmt::format("?WATCH field '{}'", key),
-                  "unknown (expected enable, raw or binary)");
+                  "unknown (expected enable, raw, binary or shm)");
     if (!value.is_boolean())
       throw Error(fmt::format("?WATCH field '{}'", key), "must be true or false");
     *target = value.get<bool>();
@@ -104,9 +105,10 @@ Command parse_command(std::string_view line) {
 
 std::string format_command(const Command& command) {
   if (command.kind == CommandKind::kWatch)
-    return fmt::format(R"(?WATCH={{"enable":{},"raw":{},"binary":{}}};)"
+    return fmt::format(R"(?WATCH={{"enable":{},"raw":{},"binary":{},"shm":{}}};)"
                        "\n",
-                       command.watch.enable, command.watch.raw, command.watch.binary);
+                       command.watch.enable, command.watch.raw, command.watch.binary,
+                       command.watch.shm);
   return fmt::format("?{};\n", command_name(command.kind));
 }
 

@@ -9,7 +9,7 @@
 namespace accelcal::protocol {
 
 enum class CommandKind {
-  kWatch,        // ?WATCH={"enable":true,"raw":false,"binary":false};
+  kWatch,        // ?WATCH={"enable":true,"raw":false,"binary":false,"shm":false};
   kPoll,         // ?POLL;         the latest sample
   kStatus,       // ?STATUS;
   kCalibrate,    // ?CALIBRATE;    start a session (privileged)

@@ -5,6 +5,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
 #include <cstring>
 
@@ -13,6 +14,30 @@
 #include "protocol/codec.hpp"
 
 namespace accelcal::protocol {
+
+namespace {
+
+constexpr std::size_t kMaxFdsPerMessage = 4;
+
+// The first fd passed as SCM_RIGHTS in a received message; any others are closed.
+std::optional<UniqueFd> first_received_fd(msghdr& header) {
+  std::optional<UniqueFd> first;
+  for (cmsghdr* c = CMSG_FIRSTHDR(&header); c != nullptr; c = CMSG_NXTHDR(&header, c)) {
+    if (c->cmsg_level != SOL_SOCKET || c->cmsg_type != SCM_RIGHTS)
+      continue;
+    const std::size_t count = (c->cmsg_len - CMSG_LEN(0)) / sizeof(int);
+    for (std::size_t i = 0; i < count; ++i) {
+      int fd = -1;
+      std::memcpy(&fd, CMSG_DATA(c) + i * sizeof(int), sizeof fd);
+      UniqueFd received(fd);
+      if (!first)
+        first = std::move(received);  // the others close as `received` goes
+    }
+  }
+  return first;
+}
+
+}  // namespace
 
 Connection Connection::connect(const std::string& socket_path) {
   sockaddr_un address{};
@@ -31,10 +56,19 @@ Connection Connection::connect(const std::string& socket_path) {
   return Connection(fd, socket_path);
 }
 
+Connection Connection::adopt(UniqueFd socket, std::string name) {
+  return Connection(socket.release(), std::move(name));
+}
+
+std::optional<UniqueFd> Connection::take_received_fd() {
+  return std::exchange(received_fd_, std::nullopt);
+}
+
 Connection::Connection(Connection&& other) noexcept
     : fd_(std::exchange(other.fd_, -1)),
       path_(std::move(other.path_)),
-      buffer_(std::move(other.buffer_)) {}
+      buffer_(std::move(other.buffer_)),
+      received_fd_(std::exchange(other.received_fd_, std::nullopt)) {}
 
 Connection& Connection::operator=(Connection&& other) noexcept {
   if (this != &other) {
@@ -43,6 +77,7 @@ Connection& Connection::operator=(Connection&& other) noexcept {
     fd_ = std::exchange(other.fd_, -1);
     path_ = std::move(other.path_);
     buffer_ = std::move(other.buffer_);
+    received_fd_ = std::exchange(other.received_fd_, std::nullopt);
   }
   return *this;
 }
@@ -82,7 +117,19 @@ bool Connection::fill(std::chrono::steady_clock::time_point deadline) {
     if (ready == 0)
       return false;
     char chunk[16384];
-    const ssize_t n = ::recv(fd_, chunk, sizeof chunk, 0);
+    iovec data{chunk, sizeof chunk};
+    // Room for a few fds: the daemon sends one (the sample ring); extra ones are closed.
+    alignas(cmsghdr) std::array<char, CMSG_SPACE(sizeof(int) * kMaxFdsPerMessage)> control{};
+    msghdr header{};
+    header.msg_iov = &data;
+    header.msg_iovlen = 1;
+    header.msg_control = control.data();
+    header.msg_controllen = control.size();
+    const ssize_t n = ::recvmsg(fd_, &header, MSG_CMSG_CLOEXEC);
+    if (n >= 0) {
+      if (auto fd = first_received_fd(header))
+        received_fd_ = std::move(fd);
+    }
     if (n < 0) {
       if (errno == EINTR || errno == EAGAIN)
         continue;

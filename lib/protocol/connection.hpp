@@ -7,6 +7,7 @@
 #include <string>
 #include <string_view>
 
+#include "accelcal/unique_fd.hpp"
 #include "protocol/command.hpp"
 #include "protocol/messages.hpp"
 
@@ -16,6 +17,9 @@ class Connection {
  public:
   // Connects to the daemon's Unix socket. Throws accelcal::SystemError naming the path.
   static Connection connect(const std::string& socket_path);
+  // Takes a connected stream socket (a socketpair end in tests, an inherited fd); `name` is
+  // used in error messages in place of the path.
+  static Connection adopt(UniqueFd socket, std::string name);
 
   Connection(Connection&& other) noexcept;
   Connection& operator=(Connection&& other) noexcept;
@@ -38,6 +42,11 @@ class Connection {
   template <typename T>
   std::optional<T> read_until(std::chrono::milliseconds timeout);
 
+  // The file descriptor that came as SCM_RIGHTS with the bytes read so far (the SAMPLE_RING
+  // line carries the ring's memfd), once; nullopt if none is pending. Only one is kept: a
+  // later one replaces an untaken one, and more than one in a message are closed.
+  std::optional<UniqueFd> take_received_fd();
+
   int fd() const { return fd_; }
   const std::string& path() const { return path_; }
 
@@ -49,6 +58,7 @@ class Connection {
   int fd_ = -1;
   std::string path_;
   std::string buffer_;
+  std::optional<UniqueFd> received_fd_;
 };
 
 template <typename T>

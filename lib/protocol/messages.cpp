@@ -24,6 +24,8 @@ const char* class_name(const Message& message) {
           return "WATCH";
         else if constexpr (std::is_same_v<T, Overflow>)
           return "OVERFLOW";
+        else if constexpr (std::is_same_v<T, SampleRing>)
+          return "SAMPLE_RING";
         else
           return "ERROR";
       },

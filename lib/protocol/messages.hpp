@@ -14,7 +14,7 @@ namespace accelcal::protocol {
 
 // Bumped: major on an incompatible change, minor when fields or classes are added.
 inline constexpr int kProtocolMajor = 1;
-inline constexpr int kProtocolMinor = 0;
+inline constexpr int kProtocolMinor = 1;  // 1: WATCH shm, SAMPLE_RING
 
 using Vector3 = std::array<double, 3>;
 
@@ -89,6 +89,15 @@ struct Watch {
   bool enable = false;
   bool raw = false;     // include the driver reading (raw_g) in SAMPLE
   bool binary = false;  // samples as binary records (binary_sample.hpp) instead of JSON
+  bool shm = false;     // samples in a shared-memory ring (sample_ring.hpp), none on the socket
+};
+
+// The shared-memory sample ring (sample_ring.hpp), sent after WATCH with shm: the line carries
+// the ring's memfd as SCM_RIGHTS ancillary data (Connection::take_received_fd()).
+struct SampleRing {
+  std::uint32_t capacity = 0;     // records (slots)
+  std::uint32_t record_size = 0;  // bytes of one record: 56 (BinarySample)
+  std::uint64_t bytes = 0;        // size of the shared memory file
 };
 
 // The client did not read fast enough: `dropped` samples were discarded since the last notice.
@@ -102,7 +111,7 @@ struct ErrorMessage {
 };
 
 using Message = std::variant<Version, Sample, Status, CalProgress, CalResult, CalibrationInfo,
-                             Watch, Overflow, ErrorMessage>;
+                             Watch, Overflow, ErrorMessage, SampleRing>;
 
 // The "class" string of each message type, e.g. "CAL_PROGRESS".
 const char* class_name(const Message& message);

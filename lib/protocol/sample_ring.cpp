@@ -1,0 +1,283 @@
+#include "protocol/sample_ring.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <linux/futex.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <bit>
+#include <cerrno>
+#include <climits>
+#include <cstring>
+#include <ctime>
+#include <new>
+#include <string>
+#include <utility>
+
+#include "accelcal/error.hpp"
+
+namespace accelcal::protocol {
+
+namespace {
+
+using ring_layout::Header;
+using ring_layout::kRecordWords;
+using ring_layout::Slot;
+
+constexpr const char* kMemfdName = "accelcald-samples";
+
+Header& header_of(void* map) {
+  return *static_cast<Header*>(map);
+}
+const Header& header_of(const void* map) {
+  return *static_cast<const Header*>(map);
+}
+Slot* slots_of(void* map) {
+  return reinterpret_cast<Slot*>(static_cast<std::byte*>(map) + sizeof(Header));
+}
+const Slot* slots_of(const void* map) {
+  return reinterpret_cast<const Slot*>(static_cast<const std::byte*>(map) + sizeof(Header));
+}
+
+// The kernel reads the word itself; std::atomic<std::uint32_t> is a plain 32-bit word in memory
+// (lock-free, asserted in the header).
+std::uint32_t* futex_address(const std::atomic<std::uint32_t>& word) {
+  return reinterpret_cast<std::uint32_t*>(const_cast<std::atomic<std::uint32_t>*>(&word));
+}
+
+// Shared futex (no FUTEX_PRIVATE_FLAG): the waiters are in other processes.
+void futex_wake_all(const std::atomic<std::uint32_t>& word) noexcept {
+  ::syscall(SYS_futex, futex_address(word), FUTEX_WAKE, INT_MAX, nullptr, nullptr, 0);
+}
+
+// Sleeps while the word still equals `expected`, at most `timeout`. Early returns (EAGAIN,
+// EINTR) are fine: the caller re-checks. FUTEX_WAIT only reads the word, so it works on a
+// read-only mapping.
+void futex_wait(const std::atomic<std::uint32_t>& word, std::uint32_t expected,
+                std::chrono::nanoseconds timeout) noexcept {
+  const auto ns = timeout.count();
+  timespec relative{};
+  relative.tv_sec = static_cast<time_t>(ns / 1'000'000'000);
+  relative.tv_nsec = static_cast<long>(ns % 1'000'000'000);
+  ::syscall(SYS_futex, futex_address(word), FUTEX_WAIT, expected, &relative, nullptr, 0);
+}
+
+bool is_power_of_two(std::uint32_t n) {
+  return n != 0 && (n & (n - 1)) == 0;
+}
+
+std::string printable(const std::array<char, 4>& magic) {
+  std::string text;
+  for (const char c : magic) {
+    if (c >= 0x20 && c < 0x7f)
+      text += c;
+    else
+      text += fmt::format("\\x{:02x}", static_cast<unsigned char>(c));
+  }
+  return text;
+}
+
+void check_field(const char* field, std::uint32_t value, std::uint32_t expected) {
+  if (value != expected)
+    throw Error(fmt::format("sample ring header field '{}'", field),
+                fmt::format("is {}, expected {}", value, expected));
+}
+
+}  // namespace
+
+// --- writer ---------------------------------------------------------------------------------
+
+SampleRingWriter::SampleRingWriter(std::uint32_t capacity) : capacity_(capacity) {
+  if (!is_power_of_two(capacity))
+    throw Error("sample ring capacity", fmt::format("{} is not a power of two", capacity));
+  fd_.reset(::memfd_create(kMemfdName, MFD_CLOEXEC | MFD_ALLOW_SEALING));
+  if (!fd_)
+    throw SystemError("sample ring", "memfd_create failed", errno);
+  const std::size_t bytes = size_bytes();
+  if (::ftruncate(fd_.get(), static_cast<off_t>(bytes)) != 0)
+    throw SystemError("sample ring", fmt::format("ftruncate to {} bytes failed", bytes), errno);
+  void* map = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd_.get(), 0);
+  if (map == MAP_FAILED)
+    throw SystemError("sample ring", fmt::format("mmap of {} bytes failed", bytes), errno);
+  map_ = map;
+  // The file is zero-filled: construct the objects in it (value-initialised: all zero).
+  Header& header = *new (map) Header{};
+  header.magic = kSampleRingMagic;
+  header.version = kSampleRingVersion;
+  header.header_size = sizeof(Header);
+  header.slot_size = sizeof(Slot);
+  header.record_size = sizeof(BinarySample);
+  header.capacity = capacity;
+  Slot* slots = slots_of(map);
+  for (std::uint32_t i = 0; i < capacity; ++i)
+    new (&slots[i]) Slot{};
+  // Sealed after our own writable mapping exists: F_SEAL_FUTURE_WRITE leaves it writable but
+  // refuses every later writable mapping, write() and mprotect(PROT_WRITE) on this file.
+  if (::fcntl(fd_.get(), F_ADD_SEALS,
+              F_SEAL_SHRINK | F_SEAL_GROW | F_SEAL_FUTURE_WRITE | F_SEAL_SEAL) != 0) {
+    const int err = errno;
+    ::munmap(map_, bytes);
+    map_ = nullptr;
+    throw SystemError("sample ring", "fcntl(F_ADD_SEALS) failed", err);
+  }
+}
+
+SampleRingWriter::SampleRingWriter(SampleRingWriter&& other) noexcept
+    : fd_(std::move(other.fd_)),
+      map_(std::exchange(other.map_, nullptr)),
+      capacity_(other.capacity_),
+      published_(other.published_) {}
+
+SampleRingWriter& SampleRingWriter::operator=(SampleRingWriter&& other) noexcept {
+  if (this != &other) {
+    if (map_ != nullptr)
+      ::munmap(map_, size_bytes());
+    fd_ = std::move(other.fd_);
+    map_ = std::exchange(other.map_, nullptr);
+    capacity_ = other.capacity_;
+    published_ = other.published_;
+  }
+  return *this;
+}
+
+SampleRingWriter::~SampleRingWriter() {
+  if (map_ != nullptr)
+    ::munmap(map_, size_bytes());
+}
+
+void SampleRingWriter::publish(const BinarySample& record) noexcept {
+  const auto words = std::bit_cast<std::array<std::uint32_t, kRecordWords>>(record);
+  const std::uint64_t n = published_;
+  Slot& slot = slots_of(map_)[n & (capacity_ - 1)];
+  // Seqlock write: odd while writing; the release fence keeps the record's stores after it.
+  slot.sequence.store(2 * n + 1, std::memory_order_relaxed);
+  std::atomic_thread_fence(std::memory_order_release);
+  for (std::size_t i = 0; i < kRecordWords; ++i)
+    slot.words[i].store(words[i], std::memory_order_relaxed);
+  slot.sequence.store(2 * n + 2, std::memory_order_release);
+  published_ = n + 1;
+  Header& header = header_of(map_);
+  header.published.store(published_, std::memory_order_release);
+  header.futex_word.store(static_cast<std::uint32_t>(published_), std::memory_order_release);
+  futex_wake_all(header.futex_word);
+}
+
+// --- reader ---------------------------------------------------------------------------------
+
+SampleRingReader::SampleRingReader(UniqueFd fd) {
+  struct stat st {};
+  if (::fstat(fd.get(), &st) != 0)
+    throw SystemError("sample ring fd " + std::to_string(fd.get()), "fstat failed", errno);
+  const auto file_bytes = static_cast<std::size_t>(st.st_size);
+  if (st.st_size < static_cast<off_t>(sizeof(Header)))
+    throw Error("sample ring file size", fmt::format("{} bytes is smaller than the {}-byte header",
+                                                     st.st_size, sizeof(Header)));
+  void* map = ::mmap(nullptr, file_bytes, PROT_READ, MAP_SHARED, fd.get(), 0);
+  if (map == MAP_FAILED)
+    throw SystemError("sample ring", fmt::format("mmap of {} bytes failed", file_bytes), errno);
+  map_ = map;
+  map_size_ = file_bytes;
+  try {
+    const Header& header = header_of(map_);
+    if (header.magic != kSampleRingMagic)
+      throw Error("sample ring header field 'magic'",
+                  fmt::format("is \"{}\", expected \"{}\"", printable(header.magic),
+                              printable(kSampleRingMagic)));
+    check_field("version", header.version, kSampleRingVersion);
+    check_field("header_size", header.header_size, sizeof(Header));
+    check_field("slot_size", header.slot_size, sizeof(Slot));
+    check_field("record_size", header.record_size, sizeof(BinarySample));
+    if (!is_power_of_two(header.capacity))
+      throw Error("sample ring header field 'capacity'",
+                  fmt::format("{} is not a power of two", header.capacity));
+    const std::size_t needed = ring_layout::file_size(header.capacity);
+    if (file_bytes < needed)
+      throw Error("sample ring file size", fmt::format("{} bytes, but capacity {} needs {}",
+                                                       file_bytes, header.capacity, needed));
+    capacity_ = header.capacity;
+  } catch (...) {
+    ::munmap(map, map_size_);
+    map_ = nullptr;
+    throw;
+  }
+  const std::uint64_t published = header_of(map_).published.load(std::memory_order_acquire);
+  next_ = published == 0 ? 0 : published - 1;
+}
+
+SampleRingReader::SampleRingReader(SampleRingReader&& other) noexcept
+    : map_(std::exchange(other.map_, nullptr)),
+      map_size_(other.map_size_),
+      capacity_(other.capacity_),
+      next_(other.next_),
+      lost_(other.lost_) {}
+
+SampleRingReader& SampleRingReader::operator=(SampleRingReader&& other) noexcept {
+  if (this != &other) {
+    if (map_ != nullptr)
+      ::munmap(const_cast<void*>(map_), map_size_);
+    map_ = std::exchange(other.map_, nullptr);
+    map_size_ = other.map_size_;
+    capacity_ = other.capacity_;
+    next_ = other.next_;
+    lost_ = other.lost_;
+  }
+  return *this;
+}
+
+SampleRingReader::~SampleRingReader() {
+  if (map_ != nullptr)
+    ::munmap(const_cast<void*>(map_), map_size_);
+}
+
+std::optional<BinarySample> SampleRingReader::try_read(std::uint64_t n) const noexcept {
+  const Slot& slot = slots_of(map_)[n & (capacity_ - 1)];
+  const std::uint64_t complete = 2 * n + 2;
+  // Seqlock read: the acquire load orders the copy after it, the acquire fence orders the copy
+  // before the second load; the same even sequence before and after means nothing overwrote it.
+  if (slot.sequence.load(std::memory_order_acquire) != complete)
+    return std::nullopt;
+  std::array<std::uint32_t, kRecordWords> words;
+  for (std::size_t i = 0; i < kRecordWords; ++i)
+    words[i] = slot.words[i].load(std::memory_order_relaxed);
+  std::atomic_thread_fence(std::memory_order_acquire);
+  if (slot.sequence.load(std::memory_order_relaxed) != complete)
+    return std::nullopt;
+  return std::bit_cast<BinarySample>(words);
+}
+
+std::optional<BinarySample> SampleRingReader::next(std::chrono::milliseconds timeout) {
+  const Header& header = header_of(map_);
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    // Loaded before `published`: the writer stores it after, so a wake-up between the two
+    // loads makes FUTEX_WAIT return at once instead of being missed.
+    const std::uint32_t word = header.futex_word.load(std::memory_order_acquire);
+    const std::uint64_t published = header.published.load(std::memory_order_acquire);
+    if (published > next_) {
+      // Records before published - capacity are certainly overwritten; skip them unread.
+      const std::uint64_t oldest = published > capacity_ ? published - capacity_ : 0;
+      if (next_ < oldest) {
+        lost_ += oldest - next_;
+        next_ = oldest;
+      }
+      if (auto record = try_read(next_)) {
+        ++next_;
+        return record;
+      }
+      // Overwritten while we looked (the writer is a lap ahead): the counter has moved on, so
+      // the next turn skips to the new oldest record.
+      lost_ += 1;
+      ++next_;
+      continue;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= deadline)
+      return std::nullopt;
+    futex_wait(header.futex_word, word, deadline - now);
+  }
+}
+
+}  // namespace accelcal::protocol

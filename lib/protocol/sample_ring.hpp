@@ -1,0 +1,134 @@
+// A shared-memory ring of binary sample records for high-rate clients (like PX4's uORB or gpsd's
+// SHM export): the daemon writes each sample once and does one FUTEX_WAKE, whatever the number
+// of readers, who all read the same memory. The ring is a sealed memfd handed to a client over
+// the socket with SCM_RIGHTS (?WATCH={"shm":true} -> SAMPLE_RING); readers can only map it
+// read-only. The layout, byte by byte, is in docs/protocol.md ("The shared-memory sample ring"),
+// so a C or Python client can read it without this library.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+
+#include "accelcal/unique_fd.hpp"
+#include "protocol/binary_sample.hpp"
+
+namespace accelcal::protocol {
+
+inline constexpr std::array<char, 4> kSampleRingMagic{'A', 'C', 'R', '1'};
+inline constexpr std::uint32_t kSampleRingVersion = 1;
+inline constexpr std::uint32_t kSampleRingDefaultCapacity = 4096;
+
+namespace ring_layout {
+
+// The mapped file: one Header, then `capacity` Slots. Record number n (0, 1, 2, ... in the order
+// published) lives in slot n % capacity. All fields little-endian (all supported targets are).
+struct Header {
+  std::array<char, 4> magic;              // 0  "ACR1"
+  std::uint32_t version;                  // 4  kSampleRingVersion
+  std::uint32_t header_size;              // 8  offset of slot 0 (64)
+  std::uint32_t slot_size;                // 12 bytes per slot (64)
+  std::uint32_t record_size;              // 16 sizeof(BinarySample) (56)
+  std::uint32_t capacity;                 // 20 slots, a power of two
+  std::atomic<std::uint64_t> published;   // 24 records published so far
+  std::atomic<std::uint32_t> futex_word;  // 32 low 32 bits of `published`; readers FUTEX_WAIT
+  std::array<std::uint32_t, 7> reserved;  // 36 zero
+};
+
+// A seqlock: `sequence` is 2n+1 while record n is being written, 2n+2 once it is complete. The
+// record is kept as 32-bit words so that reading it while it is overwritten is a relaxed atomic
+// load (defined behaviour), not a data race; the sequence check then discards such a copy.
+inline constexpr std::size_t kRecordWords = sizeof(BinarySample) / sizeof(std::uint32_t);
+struct Slot {
+  std::atomic<std::uint64_t> sequence;                         // 0
+  std::array<std::atomic<std::uint32_t>, kRecordWords> words;  // 8: the BinarySample
+};
+
+static_assert(std::atomic<std::uint64_t>::is_always_lock_free &&
+                  std::atomic<std::uint32_t>::is_always_lock_free,
+              "the ring is shared between processes: its atomics must not hide a lock");
+static_assert(sizeof(BinarySample) % sizeof(std::uint32_t) == 0);
+static_assert(sizeof(Header) == 64 && offsetof(Header, published) == 24 &&
+                  offsetof(Header, futex_word) == 32,
+              "documented layout in docs/protocol.md");
+static_assert(sizeof(Slot) == 64 && offsetof(Slot, words) == 8,
+              "documented layout in docs/protocol.md");
+
+// Bytes of the file for `capacity` slots.
+constexpr std::size_t file_size(std::uint32_t capacity) {
+  return sizeof(Header) + std::size_t{capacity} * sizeof(Slot);
+}
+
+}  // namespace ring_layout
+
+// Writer side (the daemon). Creates the memfd ("accelcald-samples", MFD_CLOEXEC |
+// MFD_ALLOW_SEALING), sizes and maps it read-write, then seals it (F_SEAL_SHRINK | F_SEAL_GROW |
+// F_SEAL_FUTURE_WRITE | F_SEAL_SEAL) so that whoever receives the fd can only map it read-only.
+// Move-only; one writer thread.
+class SampleRingWriter {
+ public:
+  // `capacity` in records, a power of two (else accelcal::Error). Throws accelcal::SystemError
+  // naming the call that failed.
+  explicit SampleRingWriter(std::uint32_t capacity = kSampleRingDefaultCapacity);
+  SampleRingWriter(SampleRingWriter&& other) noexcept;
+  SampleRingWriter& operator=(SampleRingWriter&& other) noexcept;
+  SampleRingWriter(const SampleRingWriter&) = delete;
+  SampleRingWriter& operator=(const SampleRingWriter&) = delete;
+  ~SampleRingWriter();
+
+  // Lock-free; no system call but one FUTEX_WAKE (readers cannot tell the writer they wait:
+  // their mapping is read-only). Safe on the real-time sample path.
+  void publish(const BinarySample& record) noexcept;
+
+  int fd() const noexcept { return fd_.get(); }  // to pass with SCM_RIGHTS; this keeps owning it
+  std::uint32_t capacity() const noexcept { return capacity_; }
+  std::size_t size_bytes() const noexcept { return ring_layout::file_size(capacity_); }
+  std::uint64_t published() const noexcept { return published_; }
+
+ private:
+  UniqueFd fd_;
+  void* map_ = nullptr;
+  std::uint32_t capacity_ = 0;
+  std::uint64_t published_ = 0;  // the writer's own copy of the header's counter
+};
+
+// Reader side (clients). Move-only; one thread per reader (any number of readers per ring).
+class SampleRingReader {
+ public:
+  // Maps `fd` PROT_READ, MAP_SHARED and validates the header (magic, version, sizes, capacity,
+  // file size): throws accelcal::Error naming the field that is wrong, accelcal::SystemError if
+  // fstat or mmap fails. The fd is closed once mapped.
+  explicit SampleRingReader(UniqueFd fd);
+  SampleRingReader(SampleRingReader&& other) noexcept;
+  SampleRingReader& operator=(SampleRingReader&& other) noexcept;
+  SampleRingReader(const SampleRingReader&) = delete;
+  SampleRingReader& operator=(const SampleRingReader&) = delete;
+  ~SampleRingReader();
+
+  // The next record in order, waiting at most `timeout` (FUTEX_WAIT on the header's futex word);
+  // nullopt on timeout. A new reader starts at the newest record already published (so the
+  // first call returns at once when the ring is not empty) and does not replay the backlog. If
+  // the writer lapped the reader, it resumes at the oldest record still in the ring and adds the
+  // records it skipped to lost(). Never returns a torn record.
+  std::optional<BinarySample> next(std::chrono::milliseconds timeout);
+
+  std::uint64_t lost() const noexcept { return lost_; }
+  // Number of the record the next call to next() returns (records count from 0).
+  std::uint64_t position() const noexcept { return next_; }
+  std::uint32_t capacity() const noexcept { return capacity_; }
+
+ private:
+  // Copies record n if its slot still holds it complete; nullopt if it was overwritten.
+  std::optional<BinarySample> try_read(std::uint64_t n) const noexcept;
+
+  const void* map_ = nullptr;
+  std::size_t map_size_ = 0;
+  std::uint32_t capacity_ = 0;
+  std::uint64_t next_ = 0;
+  std::uint64_t lost_ = 0;
+};
+
+}  // namespace accelcal::protocol
