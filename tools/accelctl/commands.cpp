@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iostream>
 #include <optional>
+#include <span>
 
 #include "accelcal/error.hpp"
 #include "format.hpp"
@@ -18,6 +19,7 @@
 #include "protocol/codec.hpp"
 #include "protocol/command.hpp"
 #include "protocol/connection.hpp"
+#include "protocol/sample_ring.hpp"
 
 namespace accelcal::accelctl {
 
@@ -79,6 +81,76 @@ T reply(Connection& connection, const Common& c) {
   throw Error(c.socket_path, "no reply from accelcald within the timeout");
 }
 
+// Prints a message as `watch` shows it; true if it was a sample.
+bool print_watched(const Common& c, const protocol::Message& message) {
+  const auto* sample = std::get_if<protocol::Sample>(&message);
+  if (sample != nullptr) {
+    std::cout << (c.json ? protocol::encode(*sample) : format_sample(*sample) + "\n");
+  } else if (c.json) {
+    std::cout << protocol::encode(message);
+  } else if (auto* status = std::get_if<protocol::Status>(&message)) {
+    if (status->message)
+      std::cout << "# " << status->state << ", sensor " << status->sensor << ": "
+                << *status->message << "\n";
+  } else if (auto* progress = std::get_if<protocol::CalProgress>(&message)) {
+    if (progress->event != "hold")
+      std::cout << "# " << format_progress(*progress) << "\n";
+  } else if (auto* overflow = std::get_if<protocol::Overflow>(&message)) {
+    std::cout << "# " << overflow->dropped << " samples dropped (reading too slowly)\n";
+  } else if (auto* result = std::get_if<protocol::CalResult>(&message)) {
+    std::cout << "# calibration " << (result->accepted ? "accepted" : "not accepted") << ": "
+              << result->reason << "\n";
+  }
+  std::cout.flush();
+  return sample != nullptr;
+}
+
+// watch --shm: the daemon answers WATCH and SAMPLE_RING with the ring's memfd; samples then
+// come from the ring (none on the socket), every other object still on the socket.
+int watch_ring(const Common& c, Connection& connection, bool raw, std::uint64_t count) {
+  Command cmd = watch_command(raw, false);
+  cmd.watch.shm = true;
+  connection.send(cmd);
+  if (!reply<protocol::Watch>(connection, c).shm)
+    throw Error("accelcald", "offers no shared-memory ring (protocol 1.0): watch without --shm");
+  const auto offered = reply<protocol::SampleRing>(connection, c);
+  auto fd = connection.take_received_fd();
+  if (!fd)
+    throw Error("accelcald SAMPLE_RING", "came without its file descriptor");
+  protocol::SampleRingReader ring(std::move(*fd));
+  if (ring.capacity() != offered.capacity)
+    throw Error("accelcald SAMPLE_RING",
+                fmt::format("capacity {} but the ring has {}", offered.capacity, ring.capacity()));
+  std::uint64_t seen = 0;
+  std::uint64_t lost_told = 0;
+  auto done = [&] { return g_interrupted || (count != 0 && seen >= count); };
+  while (!done()) {
+    // A short wait, then everything already there, then the socket's other objects.
+    for (auto record = ring.next(100ms); record && !done(); record = ring.next(0ms)) {
+      auto sample = protocol::from_binary(std::as_bytes(std::span(&*record, 1)));
+      if (!sample)
+        throw Error("accelcald sample ring", "record with a wrong magic");
+      if (!raw)
+        sample->raw_g.reset();
+      print_watched(c, *sample);
+      ++seen;
+    }
+    if (ring.lost() != lost_told) {
+      std::cout << "# " << ring.lost() - lost_told << " samples lost (reading too slowly)\n";
+      lost_told = ring.lost();
+    }
+    try {
+      while (auto message = connection.read(0ms))
+        print_watched(c, *message);
+    } catch (const SystemError&) {
+      if (g_interrupted)
+        break;
+      throw;
+    }
+  }
+  return g_interrupted ? kExitInterrupted : kExitOk;
+}
+
 }  // namespace
 
 int cmd_status(const Common& c) {
@@ -89,9 +161,11 @@ int cmd_status(const Common& c) {
   return kExitOk;
 }
 
-int cmd_watch(const Common& c, bool raw, bool binary, std::uint64_t count) {
+int cmd_watch(const Common& c, bool raw, bool binary, bool shm, std::uint64_t count) {
   catch_interrupts();
   Connection connection = connect(c);
+  if (shm)
+    return watch_ring(c, connection, raw, count);
   connection.send(watch_command(raw, binary));
   std::uint64_t seen = 0;
   while (!g_interrupted && (count == 0 || seen < count)) {
@@ -103,27 +177,8 @@ int cmd_watch(const Common& c, bool raw, bool binary, std::uint64_t count) {
         break;
       throw;
     }
-    if (!message)
-      continue;
-    if (auto* sample = std::get_if<protocol::Sample>(&*message)) {
+    if (message && print_watched(c, *message))
       ++seen;
-      std::cout << (c.json ? protocol::encode(*sample) : format_sample(*sample) + "\n");
-    } else if (c.json) {
-      std::cout << protocol::encode(*message);
-    } else if (auto* status = std::get_if<protocol::Status>(&*message)) {
-      if (status->message)
-        std::cout << "# " << status->state << ", sensor " << status->sensor << ": "
-                  << *status->message << "\n";
-    } else if (auto* progress = std::get_if<protocol::CalProgress>(&*message)) {
-      if (progress->event != "hold")
-        std::cout << "# " << format_progress(*progress) << "\n";
-    } else if (auto* overflow = std::get_if<protocol::Overflow>(&*message)) {
-      std::cout << "# " << overflow->dropped << " samples dropped (reading too slowly)\n";
-    } else if (auto* result = std::get_if<protocol::CalResult>(&*message)) {
-      std::cout << "# calibration " << (result->accepted ? "accepted" : "not accepted") << ": "
-                << result->reason << "\n";
-    }
-    std::cout.flush();
   }
   return g_interrupted ? kExitInterrupted : kExitOk;
 }

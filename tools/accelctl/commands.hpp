@@ -20,7 +20,8 @@ struct Common {
 };
 
 int cmd_status(const Common& c);
-int cmd_watch(const Common& c, bool raw, bool binary, std::uint64_t count);
+// shm: samples from the daemon's shared-memory ring (SAMPLE_RING), other objects from the socket.
+int cmd_watch(const Common& c, bool raw, bool binary, bool shm, std::uint64_t count);
 int cmd_calibrate(const Common& c, bool start, double max_wait_s);
 int cmd_control(const Common& c, const std::string& command);  // "FINISH", "CANCEL", "CALIBRATE"
 // truth_file: a simulated sensor's true error (calibration JSON): also prints the error the

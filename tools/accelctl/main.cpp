@@ -23,12 +23,14 @@ int main(int argc, char** argv) {
   auto* status = app.add_subcommand("status", "the daemon's state, sensor and calibration");
   status->add_flag("--json", common.json, "print the STATUS object");
 
-  bool raw = false, binary = false;
+  bool raw = false, binary = false, shm = false;
   std::uint64_t count = 0;
   auto* watch = app.add_subcommand("watch", "print samples as they come");
   watch->add_flag("--raw", raw, "also the driver's reading in g");
   watch->add_flag("--json", common.json, "print the objects as they come");
   watch->add_flag("--binary", binary, "use the compact binary stream");
+  watch->add_flag("--shm", shm, "read samples from the daemon's shared-memory ring")
+      ->excludes("--binary");
   watch->add_option("-n,--count", count, "stop after N samples (0: until interrupted)");
 
   bool no_start = false;
@@ -67,7 +69,7 @@ int main(int argc, char** argv) {
     if (status->parsed())
       return cmd_status(common);
     if (watch->parsed())
-      return cmd_watch(common, raw, binary, count);
+      return cmd_watch(common, raw, binary, shm, count);
     if (calibrate->parsed())
       return cmd_calibrate(common, !no_start, max_wait_s);
     if (finish->parsed())
