@@ -25,6 +25,8 @@ find_package(spdlog REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 pkg_check_modules(SYSTEMD IMPORTED_TARGET libsystemd)
+# Optional: the daemon batches its client writes through io_uring (daemon/socket_batch.hpp).
+pkg_check_modules(LIBURING IMPORTED_TARGET liburing)
 
 # Warnings apply to our own targets only (third-party headers are included as SYSTEM).
 add_library(accelcal_warnings INTERFACE)

@@ -27,6 +27,11 @@ if(TARGET PkgConfig::SYSTEMD)
   target_compile_definitions(accelcald_core PUBLIC ACCELCALD_HAVE_SYSTEMD=1)
 endif()
 
+if(TARGET PkgConfig::LIBURING)
+  target_link_libraries(accelcald_core PUBLIC PkgConfig::LIBURING)
+  target_compile_definitions(accelcald_core PRIVATE ACCELCALD_HAVE_IO_URING=1)
+endif()
+
 if(TARGET accelcal_gpio)
   target_link_libraries(accelcald_core PUBLIC accelcal_gpio)
   target_compile_definitions(accelcald_core PRIVATE ACCELCALD_HAVE_GPIO=1)

@@ -237,6 +237,7 @@ void read_socket(const Config& c, const toml::table* t, SocketConfig& s) {
   r.read_range("max_line", s.max_line, 64, 1 << 20);
   r.read_range("queue_messages", s.queue_messages, 8, 1 << 20);
   r.read_range("drop_limit", s.drop_limit, 1, 1e12);
+  r.read("io_uring", s.io_uring);
   r.finish();
 }
 

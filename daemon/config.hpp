@@ -80,6 +80,7 @@ struct SocketConfig {
   std::size_t max_line = 4096;       // longest command accepted, bytes
   std::size_t queue_messages = 512;  // per-client queue; samples beyond are dropped
   std::uint64_t drop_limit = 5000;   // a client that loses this many in a row is disconnected
+  bool io_uring = true;              // batch client writes through io_uring where available
 };
 
 struct LoggingConfig {

@@ -74,7 +74,12 @@ Server::Server(EventLoop& loop, const SocketConfig& config, std::string release,
       config_(config),
       release_(std::move(release)),
       on_command_(std::move(on_command)),
-      policy_(config.group) {
+      policy_(config.group),
+      sender_(config.io_uring) {
+  if (sender_.uses_io_uring())
+    spdlog::debug("client writes batched through io_uring");
+  else
+    spdlog::info("client writes: one sendmsg each ({})", sender_.fallback_reason());
   if (inherited_fd) {
     listen_fd_.reset(*inherited_fd);
     if (::fcntl(listen_fd_.get(), F_SETFL, O_NONBLOCK) != 0)
@@ -149,7 +154,7 @@ void Server::accept_clients() {
     send_now(ref, protocol::Version{release_});
     if (on_connect_)
       on_connect_(id);
-    reap();
+    finish_event();
   }
 }
 
@@ -164,6 +169,11 @@ void Server::on_client_event(ClientId id, std::uint32_t events) {
     close_client(id, "hung up");
   if (!client.dead && (events & EPOLLOUT))
     flush(client);
+  finish_event();
+}
+
+void Server::finish_event() {
+  flush_pending();
   reap();
 }
 
@@ -259,7 +269,7 @@ void Server::send(ClientId id, const protocol::Message& message) {
   const auto it = clients_.find(id);
   if (it != clients_.end() && !it->second->dead)
     send_now(*it->second, message);
-  reap();
+  finish_event();
 }
 
 void Server::broadcast(const protocol::Message& message) {
@@ -268,7 +278,7 @@ void Server::broadcast(const protocol::Message& message) {
     if (client->watch.enable && !client->dead)
       enqueue(*client, Chunk{bytes, false});
   }
-  reap();
+  finish_event();
 }
 
 void Server::publish_sample(const protocol::Sample& sample) {
@@ -323,7 +333,7 @@ void Server::publish_sample(const protocol::Sample& sample) {
     ++stats_.disconnected_slow;
     close_client(id, "not reading (drop_limit reached)");
   }
-  reap();
+  finish_event();
 }
 
 void Server::enqueue(Client& client, Chunk chunk) {
@@ -333,52 +343,100 @@ void Server::enqueue(Client& client, Chunk chunk) {
   }
   client.queued_samples += chunk.is_sample ? 1 : 0;
   client.queue.push_back(std::move(chunk));
-  if (!client.writable_wanted)
-    flush(client);  // straight to the socket while it takes data: lowest latency
+  if (!client.writable_wanted && !client.pending) {
+    client.pending = true;  // written at the end of this event, with every other client
+    pending_.push_back(client.id);
+  }
 }
 
-bool Server::flush(Client& client) {
-  while (!client.queue.empty()) {
-    std::array<iovec, kMaxIov> iov{};
-    std::size_t count = 0;
-    for (auto it = client.queue.begin(); it != client.queue.end() && count < kMaxIov;
-         ++it, ++count) {
-      const std::size_t skip = count == 0 ? client.offset : 0;
-      iov[count].iov_base = const_cast<char*>(it->bytes->data() + skip);
-      iov[count].iov_len = it->bytes->size() - skip;
-    }
-    msghdr msg{};
-    msg.msg_iov = iov.data();
-    msg.msg_iovlen = count;
-    const ssize_t n = ::sendmsg(client.fd.get(), &msg, MSG_NOSIGNAL | MSG_DONTWAIT);
-    if (n < 0) {
-      if (errno == EINTR)
-        continue;
-      if (errno == EAGAIN || errno == EWOULDBLOCK)
-        break;
-      close_client(client.id, "write error");
-      return false;
-    }
-    std::size_t written = static_cast<std::size_t>(n);
-    while (written > 0 && !client.queue.empty()) {
-      const std::size_t left = client.queue.front().bytes->size() - client.offset;
-      if (written < left) {
-        client.offset += written;
-        written = 0;
-      } else {
-        written -= left;
-        client.offset = 0;
-        client.queued_samples -= client.queue.front().is_sample ? 1 : 0;
-        client.queue.pop_front();
-      }
+std::span<const iovec> Server::gather(Client& client, std::vector<iovec>& storage) {
+  storage.clear();
+  for (auto it = client.queue.begin(); it != client.queue.end() && storage.size() < kMaxIov; ++it) {
+    const std::size_t skip = storage.empty() ? client.offset : 0;
+    storage.push_back(iovec{const_cast<char*>(it->bytes->data() + skip), it->bytes->size() - skip});
+  }
+  return storage;
+}
+
+bool Server::account_write(Client& client, ssize_t result) {
+  if (result < 0) {
+    if (result == -EAGAIN || result == -EWOULDBLOCK || result == -EINTR)
+      return true;  // full: the caller waits for EPOLLOUT
+    close_client(client.id, "write error");
+    return false;
+  }
+  std::size_t written = static_cast<std::size_t>(result);
+  while (written > 0 && !client.queue.empty()) {
+    const std::size_t left = client.queue.front().bytes->size() - client.offset;
+    if (written < left) {
+      client.offset += written;
+      written = 0;
+    } else {
+      written -= left;
+      client.offset = 0;
+      client.queued_samples -= client.queue.front().is_sample ? 1 : 0;
+      client.queue.pop_front();
     }
   }
-  const bool want = !client.queue.empty();
+  return true;
+}
+
+void Server::want_writable(Client& client, bool want) {
   if (want != client.writable_wanted) {
     client.writable_wanted = want;
     loop_.modify_fd(client.fd.get(), EPOLLIN | EPOLLRDHUP | (want ? EPOLLOUT : 0u));
   }
+}
+
+bool Server::flush(Client& client) {
+  std::vector<iovec>& storage =
+      iov_storage_.empty() ? iov_storage_.emplace_back() : iov_storage_.front();
+  while (!client.queue.empty()) {
+    SocketWrite write{client.fd.get(), gather(client, storage)};
+    sender_.send_all(std::span(&write, 1));
+    if (!account_write(client, write.result))
+      return false;
+    if (write.result < 0)
+      break;  // full
+  }
+  want_writable(client, !client.queue.empty());
   return true;
+}
+
+void Server::flush_pending() {
+  while (!pending_.empty()) {
+    ++stats_.send_batches;
+    batch_clients_.clear();
+    writes_.clear();
+    for (const ClientId id : pending_) {
+      const auto it = clients_.find(id);
+      if (it == clients_.end())
+        continue;
+      Client& client = *it->second;
+      client.pending = false;
+      if (client.dead || client.writable_wanted || client.queue.empty())
+        continue;
+      if (iov_storage_.size() <= writes_.size())
+        iov_storage_.emplace_back();
+      writes_.push_back(SocketWrite{client.fd.get(), gather(client, iov_storage_[writes_.size()])});
+      batch_clients_.push_back(&client);
+    }
+    pending_.clear();
+    sender_.send_all(writes_);
+    for (std::size_t i = 0; i < writes_.size(); ++i) {
+      Client& client = *batch_clients_[i];
+      if (!account_write(client, writes_[i].result) || client.queue.empty())
+        continue;
+      if (writes_[i].result < 0) {
+        want_writable(client, true);  // full: the rest goes from on_client_event's EPOLLOUT
+      } else {
+        // Taken, but more is queued (a partial write, or over kMaxIov chunks): try again in
+        // the next round; a socket that is really full then answers EAGAIN.
+        client.pending = true;
+        pending_.push_back(client.id);
+      }
+    }
+  }
 }
 
 void Server::close_client(ClientId id, const char* why) {

@@ -6,6 +6,11 @@
 // shared; a client whose queue is full loses samples (counted, and told with an OVERFLOW
 // object once it reads again) and is disconnected after `drop_limit` losses in a row. Nothing a
 // client does can block the loop or delay another client.
+//
+// Writes are batched per event: everything queued while handling one event (a sample for all
+// watchers, a broadcast, a command's answers) goes out at the end of that event in one
+// SocketBatchSender call, i.e. one io_uring_enter for all clients instead of one sendmsg each.
+// A client whose socket is full waits for EPOLLOUT and is flushed from there.
 #pragma once
 
 #include <cstdint>
@@ -13,6 +18,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -21,6 +27,7 @@
 #include "daemon/config.hpp"
 #include "daemon/event_loop.hpp"
 #include "daemon/peer_access.hpp"
+#include "daemon/socket_batch.hpp"
 #include "protocol/command.hpp"
 #include "protocol/messages.hpp"
 
@@ -34,6 +41,7 @@ struct ServerStats {
   std::uint64_t dropped_samples = 0;    // over all clients
   std::uint64_t disconnected_slow = 0;  // clients dropped for not reading
   std::uint64_t bad_commands = 0;
+  std::uint64_t send_batches = 0;  // flushes of all pending clients at the end of an event
 };
 
 class Server {
@@ -65,6 +73,7 @@ class Server {
   int client_count() const;
   int watcher_count() const;
   const ServerStats& stats() const { return stats_; }
+  const SocketBatchSender& sender() const { return sender_; }
   void set_on_connect(ConnectHandler handler) { on_connect_ = std::move(handler); }
 
  private:
@@ -83,7 +92,8 @@ class Server {
     std::deque<Chunk> queue;
     std::size_t offset = 0;  // bytes of queue.front() already written
     std::size_t queued_samples = 0;
-    bool writable_wanted = false;
+    bool writable_wanted = false;  // socket full: waiting for EPOLLOUT
+    bool pending = false;          // in pending_: has data for the end-of-event flush
     std::uint64_t dropped_since_notice = 0;
     std::uint64_t dropped_in_a_row = 0;
     std::uint64_t dropped_total = 0;
@@ -96,8 +106,17 @@ class Server {
   bool read_from(Client& client);
   void handle_line(Client& client, std::string_view line);
   void enqueue(Client& client, Chunk chunk);
-  // Writes what the socket takes; false if the client was closed.
+  // Writes what the socket takes (EPOLLOUT path); false if the client was closed.
   bool flush(Client& client);
+  // Writes every pending client's queue in one batch (repeated while sockets take it all).
+  void flush_pending();
+  // Up to kMaxIov chunks of the client's queue, from its write offset.
+  std::span<const iovec> gather(Client& client, std::vector<iovec>& storage);
+  // Pops what a write took (nothing for -EAGAIN); false if the write failed and closed it.
+  bool account_write(Client& client, ssize_t result);
+  void want_writable(Client& client, bool want);  // EPOLLOUT on or off
+  // End of an event: flush, then erase closed clients.
+  void finish_event();
   // Closes the socket at once; the Client is erased by reap() (callers may be iterating).
   void close_client(ClientId id, const char* why);
   void reap();
@@ -114,6 +133,11 @@ class Server {
   ClientId next_id_ = 1;
   std::unordered_map<ClientId, std::unique_ptr<Client>> clients_;
   std::vector<ClientId> dead_;
+  std::vector<ClientId> pending_;
+  SocketBatchSender sender_;
+  std::vector<std::vector<iovec>> iov_storage_;  // per batch entry, reused
+  std::vector<SocketWrite> writes_;
+  std::vector<Client*> batch_clients_;
   ServerStats stats_;
 };
 

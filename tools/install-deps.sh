@@ -9,7 +9,7 @@ packages=(
   libceres-dev libeigen3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libtomlplusplus-dev libcli11-dev libfmt-dev libspdlog-dev
-  libgpiod-dev gpiod libsystemd-dev systemd
+  libgpiod-dev gpiod libsystemd-dev systemd liburing-dev
   i2c-tools libi2c-dev
   python3 hyperfine
 )

@@ -40,7 +40,7 @@ log() { echo "cross-arm64: $*"; }
 host_packages=(g++-aarch64-linux-gnu qemu-user-static dpkg-dev cmake ninja-build pkg-config)
 # Architecture-independent ones (Eigen, nlohmann-json, CLI11) are the host's packages.
 target_dev=(libceres-dev libtomlplusplus-dev libfmt-dev libspdlog-dev libgtest-dev libgmock-dev
-            libgpiod-dev libsystemd-dev)
+            libgpiod-dev libsystemd-dev liburing-dev)
 
 started=$(date +%s)
 
