@@ -246,8 +246,12 @@ void Server::handle_line(Client& client, std::string_view line) {
     return;
   }
   if (command.kind == protocol::CommandKind::kWatch) {
+    ring_watchers_ -= watches_ring(client) ? 1 : 0;
     client.watch = command.watch;
-    send_now(client, client.watch);
+    if (watches_ring(client))
+      offer_ring(client);
+    else
+      send_now(client, client.watch);
     return;
   }
   if (protocol::is_control(command.kind) && !client.may_control) {
@@ -263,6 +267,51 @@ void Server::handle_line(Client& client, std::string_view line) {
 
 void Server::send_now(Client& client, const protocol::Message& message) {
   enqueue(client, Chunk{std::make_shared<const std::string>(protocol::encode(message)), false});
+}
+
+void Server::offer_ring(Client& client) {
+  if (!ring_) {
+    try {
+      ring_.emplace(protocol::kSampleRingDefaultCapacity);
+    } catch (const Error& e) {
+      spdlog::warn("shared-memory sample ring: {}", e.what());
+      client.watch.shm = false;
+      send_now(client, client.watch);
+      send_now(client, protocol::ErrorMessage{fmt::format(
+                           "no shared-memory ring ({}); samples come on the socket", e.what())});
+      return;
+    }
+  }
+  ++ring_watchers_;
+  send_now(client, client.watch);
+  const protocol::SampleRing offer{ring_->capacity(),
+                                   static_cast<std::uint32_t>(sizeof(protocol::BinarySample)),
+                                   ring_->size_bytes()};
+  enqueue(client,
+          Chunk{std::make_shared<const std::string>(protocol::encode(offer)), false, ring_->fd()});
+}
+
+bool Server::send_fd_chunk(Client& client) {
+  Chunk& chunk = client.queue.front();
+  iovec iov{const_cast<char*>(chunk.bytes->data()), chunk.bytes->size()};
+  alignas(cmsghdr) std::array<char, CMSG_SPACE(sizeof(int))> control{};
+  msghdr msg{};
+  msg.msg_iov = &iov;
+  msg.msg_iovlen = 1;
+  msg.msg_control = control.data();
+  msg.msg_controllen = control.size();
+  cmsghdr* header = CMSG_FIRSTHDR(&msg);
+  header->cmsg_level = SOL_SOCKET;
+  header->cmsg_type = SCM_RIGHTS;
+  header->cmsg_len = CMSG_LEN(sizeof(int));
+  std::memcpy(CMSG_DATA(header), &chunk.passes_fd, sizeof(int));
+  ssize_t n = 0;
+  do {
+    n = ::sendmsg(client.fd.get(), &msg, MSG_NOSIGNAL | MSG_DONTWAIT);
+  } while (n < 0 && errno == EINTR);
+  if (n > 0)
+    chunk.passes_fd = -1;  // the fd went with the first byte; the rest is plain bytes
+  return account_write(client, n < 0 ? -errno : n);
 }
 
 void Server::send(ClientId id, const protocol::Message& message) {
@@ -282,11 +331,13 @@ void Server::broadcast(const protocol::Message& message) {
 }
 
 void Server::publish_sample(const protocol::Sample& sample) {
+  if (ring_watchers_ > 0)  // one write and one FUTEX_WAKE, whatever the number of readers
+    ring_->publish(protocol::to_binary(sample, sample.raw_g.value_or(protocol::Vector3{})));
   std::shared_ptr<const std::string> plain, with_raw, binary;
   std::vector<ClientId> slow;
   for (auto& [id, client_ptr] : clients_) {
     Client& client = *client_ptr;
-    if (!client.watch.enable || client.dead)
+    if (!client.watch.enable || client.dead || client.watch.shm)
       continue;
     if (client.queued_samples >= config_.queue_messages) {
       ++client.dropped_since_notice;
@@ -351,7 +402,9 @@ void Server::enqueue(Client& client, Chunk chunk) {
 
 std::span<const iovec> Server::gather(Client& client, std::vector<iovec>& storage) {
   storage.clear();
-  for (auto it = client.queue.begin(); it != client.queue.end() && storage.size() < kMaxIov; ++it) {
+  // Stops before a chunk that carries an fd: that one goes alone (send_fd_chunk).
+  for (auto it = client.queue.begin();
+       it != client.queue.end() && storage.size() < kMaxIov && it->passes_fd < 0; ++it) {
     const std::size_t skip = storage.empty() ? client.offset : 0;
     storage.push_back(iovec{const_cast<char*>(it->bytes->data() + skip), it->bytes->size() - skip});
   }
@@ -392,6 +445,14 @@ bool Server::flush(Client& client) {
   std::vector<iovec>& storage =
       iov_storage_.empty() ? iov_storage_.emplace_back() : iov_storage_.front();
   while (!client.queue.empty()) {
+    if (client.queue.front().passes_fd >= 0) {
+      const std::size_t before = client.queue.size();
+      if (!send_fd_chunk(client))
+        return false;
+      if (client.queue.size() == before && client.queue.front().passes_fd >= 0)
+        break;  // full
+      continue;
+    }
     SocketWrite write{client.fd.get(), gather(client, storage)};
     sender_.send_all(std::span(&write, 1));
     if (!account_write(client, write.result))
@@ -416,12 +477,25 @@ void Server::flush_pending() {
       client.pending = false;
       if (client.dead || client.writable_wanted || client.queue.empty())
         continue;
+      if (client.queue.front().passes_fd >= 0) {
+        // Rare (once per ring watcher): its own sendmsg now, the rest in the next round.
+        if (send_fd_chunk(client) && !client.queue.empty()) {
+          if (client.queue.front().passes_fd >= 0) {
+            want_writable(client, true);
+          } else {
+            client.pending = true;
+            again_.push_back(client.id);
+          }
+        }
+        continue;
+      }
       if (iov_storage_.size() <= writes_.size())
         iov_storage_.emplace_back();
       writes_.push_back(SocketWrite{client.fd.get(), gather(client, iov_storage_[writes_.size()])});
       batch_clients_.push_back(&client);
     }
-    pending_.clear();
+    pending_.swap(again_);
+    again_.clear();
     sender_.send_all(writes_);
     for (std::size_t i = 0; i < writes_.size(); ++i) {
       Client& client = *batch_clients_[i];
@@ -445,6 +519,7 @@ void Server::close_client(ClientId id, const char* why) {
     return;
   Client& client = *it->second;
   client.dead = true;
+  ring_watchers_ -= watches_ring(client) ? 1 : 0;
   dead_.push_back(id);
   if (client.dropped_total > 0)
     spdlog::info("client {} {} ({} samples dropped)", id, why, client.dropped_total);

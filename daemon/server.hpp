@@ -30,6 +30,7 @@
 #include "daemon/socket_batch.hpp"
 #include "protocol/command.hpp"
 #include "protocol/messages.hpp"
+#include "protocol/sample_ring.hpp"
 
 namespace accelcal::daemon {
 
@@ -80,6 +81,7 @@ class Server {
   struct Chunk {
     std::shared_ptr<const std::string> bytes;
     bool is_sample = false;
+    int passes_fd = -1;  // sent alone, with this fd as SCM_RIGHTS (SAMPLE_RING's memfd)
   };
   struct Client {
     ClientId id = 0;
@@ -121,6 +123,11 @@ class Server {
   void close_client(ClientId id, const char* why);
   void reap();
   void send_now(Client& client, const protocol::Message& message);
+  // ?WATCH={"shm":true}: the ring (made on first use), offered with its memfd.
+  void offer_ring(Client& client);
+  // Sends the front chunk that carries an fd (one sendmsg with SCM_RIGHTS); false if closed.
+  bool send_fd_chunk(Client& client);
+  static bool watches_ring(const Client& client) { return client.watch.enable && client.watch.shm; }
 
   EventLoop& loop_;
   SocketConfig config_;
@@ -134,6 +141,9 @@ class Server {
   std::unordered_map<ClientId, std::unique_ptr<Client>> clients_;
   std::vector<ClientId> dead_;
   std::vector<ClientId> pending_;
+  std::vector<ClientId> again_;  // flush_pending(): clients for its next round
+  std::optional<protocol::SampleRingWriter> ring_;
+  int ring_watchers_ = 0;
   SocketBatchSender sender_;
   std::vector<std::vector<iovec>> iov_storage_;  // per batch entry, reused
   std::vector<SocketWrite> writes_;
