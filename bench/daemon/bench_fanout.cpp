@@ -5,6 +5,8 @@
 //   rss_mb   the daemon's peak resident set (VmHWM)
 //   lost     samples the reading clients did not get (sequence gaps)
 // Arguments: clients, stalled clients (WATCH and never read).
+// BM_RingFanout: the same with every client reading the shared-memory sample ring
+// (?WATCH={"shm":true}), one thread per client as separate programs would.
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -16,15 +18,20 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "protocol/connection.hpp"
+#include "protocol/sample_ring.hpp"
 
 namespace {
 
@@ -191,6 +198,92 @@ void BM_Fanout(benchmark::State& state) {
     ::close(fd);
   ::close(ep);
 }
+
+struct Percentiles {
+  std::vector<double> values;
+  double at(double q) const {
+    return values.empty() ? 0.0 : values[static_cast<std::size_t>(q * (values.size() - 1))];
+  }
+};
+
+void BM_RingFanout(benchmark::State& state) {
+  const int clients = static_cast<int>(state.range(0));
+  const int stalled = static_cast<int>(state.range(1));
+  Daemon daemon;
+  std::vector<accelcal::protocol::Connection> connections;
+  std::vector<accelcal::protocol::SampleRingReader> rings;
+  for (int i = 0; i < clients + stalled; ++i) {
+    auto c = accelcal::protocol::Connection::connect(daemon.socket);
+    c.send_line("?WATCH={\"enable\":true,\"shm\":true};\n");
+    if (!c.read_until<accelcal::protocol::SampleRing>(5s))
+      std::abort();
+    auto fd = c.take_received_fd();
+    if (!fd)
+      std::abort();
+    rings.emplace_back(std::move(*fd));
+    connections.push_back(std::move(c));
+  }
+  for (auto _ : state) {
+    std::atomic<bool> recording{false}, stop{false};
+    std::vector<std::vector<double>> latencies(static_cast<std::size_t>(clients));
+    std::vector<std::uint64_t> lost(static_cast<std::size_t>(clients), 0);
+    std::vector<std::thread> threads;
+    for (int i = 0; i < clients; ++i) {
+      threads.emplace_back([&, i] {
+        auto& ring = rings[static_cast<std::size_t>(i)];
+        auto& mine = latencies[static_cast<std::size_t>(i)];
+        mine.reserve(20000);
+        std::optional<std::uint64_t> last;
+        while (!stop.load(std::memory_order_relaxed)) {
+          const auto record = ring.next(100ms);
+          if (!record)
+            continue;
+          const std::int64_t now = mono_ns();
+          if (recording.load(std::memory_order_relaxed)) {
+            mine.push_back(static_cast<double>(now - record->t_mono_ns) * 1e-3);
+            if (last && record->seq != *last + 1)
+              lost[static_cast<std::size_t>(i)] += record->seq - *last - 1;
+          }
+          last = record->seq;
+        }
+      });
+    }
+    std::this_thread::sleep_for(3s);  // settle (the stalled readers never call next())
+    recording = true;
+    const double cpu0 = daemon.cpu_seconds();
+    const auto t0 = std::chrono::steady_clock::now();
+    std::this_thread::sleep_for(10s);
+    const double cpu = daemon.cpu_seconds() - cpu0;
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    recording = false;
+    stop = true;
+    for (auto& t : threads)
+      t.join();
+    Percentiles all;
+    std::uint64_t lost_total = 0;
+    for (std::size_t i = 0; i < latencies.size(); ++i) {
+      all.values.insert(all.values.end(), latencies[i].begin(), latencies[i].end());
+      lost_total += lost[i] + rings[i].lost();
+    }
+    std::sort(all.values.begin(), all.values.end());
+    state.counters["cpu_pct"] = 100.0 * cpu / wall;
+    state.counters["p50_us"] = all.at(0.50);
+    state.counters["p99_us"] = all.at(0.99);
+    state.counters["max_us"] = all.values.empty() ? 0.0 : all.values.back();
+    state.counters["rss_mb"] = daemon.peak_rss_mb();
+    state.counters["samples"] = static_cast<double>(all.values.size());
+    state.counters["lost"] = static_cast<double>(lost_total);
+  }
+}
+
+BENCHMARK(BM_RingFanout)
+    ->ArgNames({"clients", "stalled"})
+    ->Args({64, 0})
+    ->Args({64, 1})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
 
 BENCHMARK(BM_Fanout)
     ->ArgNames({"clients", "stalled"})
