@@ -25,6 +25,11 @@ const std::array<Eigen::Vector3d, 3> kGuidedOpening{
     Eigen::Vector3d(0.0, 1.0, -0.3).normalized(),
 };
 
+// The guided operator's lift at the end of each hold (see sim::OperatorScript::lift_s): it ends
+// the hold for the daemon's detector, so the next-best guidance includes the pose just held;
+// the operator then holds still until that guidance comes and only then turns.
+constexpr double kGuidedLift_s = 0.6;
+
 sim::MotionOptions motion_for(const SimConfig& c) {
   return c.hand_held ? sim::MotionOptions::hand_held() : sim::MotionOptions::table();
 }
@@ -88,6 +93,7 @@ sim::OperatorScript SimulatedSensor::script_for_session() const {
     script.closed_loop = true;
     script.request_hold_s = hold;
     script.request_turn_s = turn;
+    script.lift_s = kGuidedLift_s;
   } else {  // still
     script.poses = {sim::Pose{Eigen::Vector3d::UnitZ(), hold, 0.0}};
   }
@@ -117,19 +123,36 @@ void SimulatedSensor::session_started() {
   requested_ = static_cast<int>(
       std::min<std::size_t>(kGuidedOpening.size(), static_cast<std::size_t>(config_.poses)));
   answered_orientations_ = 0;
-  last_request_t_s_ = 0.0;
 }
 
 void SimulatedSensor::guidance(const Eigen::Vector3d& up_sensor, std::size_t orientations) {
-  if (!guided_active_ || orientations <= answered_orientations_ || requested_ >= config_.poses)
-    return;
-  if (!(up_sensor.norm() > 0.5))
+  if (!guided_active_ || requested_ >= config_.poses || !(up_sensor.norm() > 0.5))
     return;
   const double t = static_cast<double>(now_ns()) * 1e-9 - op_t0_s_;
-  if (operator_->request_pose(up_sensor, t)) {
-    answered_orientations_ = orientations;
+  if (orientations > answered_orientations_) {
+    // Guidance that includes the pose just held: turn to it.
+    if (operator_->request_pose(up_sensor, t)) {
+      spdlog::debug(
+          "sim operator: turns to the guidance after {} orientations ({:+.3f} {:+.3f} "
+          "{:+.3f}) at t {:.2f} s",
+          orientations, up_sensor.x(), up_sensor.y(), up_sensor.z(), t);
+      answered_orientations_ = orientations;
+      ++requested_;
+    }
+  } else if (operator_->waiting_for_request(t)) {
+    // The pose just held merged into an earlier one, so the guidance is what it was: rather
+    // than hold the same pose again, the operator tries a direction of its own.
+    request_own_direction(t, "the pose merged into an earlier orientation");
+  }
+}
+
+void SimulatedSensor::request_own_direction(double t, const char* why) {
+  sim::Random rng = sim::Random::derived(config_.seed, static_cast<std::uint64_t>(requested_));
+  const Eigen::Vector3d up = rng.unit_vector();
+  if (operator_->request_pose(up, t)) {
+    spdlog::debug("sim operator: {}; turns to ({:+.3f} {:+.3f} {:+.3f}) of its own at t {:.2f} s",
+                  why, up.x(), up.y(), up.z(), t);
     ++requested_;
-    last_request_t_s_ = t;
   }
 }
 
@@ -147,11 +170,9 @@ void SimulatedSensor::tick() {
     const double held = t - last.start_t_s;
     if (std::isinf(last.end_t_s) && guided_active_ && requested_ < config_.poses &&
         held > 3.0 * config_.hold_s + 2.0) {
-      // A guided pose that merged into an earlier orientation brings no new guidance: rather
-      // than wait forever, the operator tries a direction of its own.
-      sim::Random rng = sim::Random::derived(config_.seed, static_cast<std::uint64_t>(requested_));
-      if (operator_->request_pose(rng.unit_vector(), t))
-        ++requested_;
+      // The bounded wait: no guidance came for the pose just held (a solve that failed, or
+      // none at all): rather than wait forever, the operator tries a direction of its own.
+      request_own_direction(t, "no guidance came");
     } else if (std::isinf(last.end_t_s) && !put_down_ && held > config_.hold_s + 1.0 &&
                (!guided_active_ || requested_ >= config_.poses)) {
       // The script is done: the operator puts the sensor down flat, which ends the last hold

@@ -41,6 +41,9 @@ class SimulatedSensor {
 
  private:
   void start_operator(sim::OperatorScript script);
+  // The guided operator turns to a direction of its own (drawn from the seed), when no useful
+  // guidance comes; `t` is operator time.
+  void request_own_direction(double t, const char* why);
   sim::OperatorScript script_for_session() const;
 
   SimConfig config_;
@@ -51,10 +54,10 @@ class SimulatedSensor {
   std::unique_ptr<sensor::SimChip> chip_;
   std::uint64_t sessions_ = 0;
   // Guided operator: poses requested so far in this session and the orientation count the
-  // last request answered (one request per new orientation).
+  // last guided request answered (one request per new orientation; the operator waits, still,
+  // for the guidance that includes the pose it just held, see kGuidedLift_s).
   int requested_ = 0;
   std::size_t answered_orientations_ = 0;
-  double last_request_t_s_ = 0.0;
   double op_t0_s_ = 0.0;  // chip time (s) at which the current operator's t = 0
   bool guided_active_ = false;
   bool session_active_ = false;

@@ -54,6 +54,7 @@ Operator::Operator(OperatorScript script) : script_(std::move(script)) {
     check_duration(script_.request_hold_s, "script.request_hold_s", false);
     check_duration(script_.request_turn_s, "script.request_turn_s", false);
     check_duration(script_.reaction_s, "script.reaction_s", true);
+    check_duration(script_.lift_s, "script.lift_s", true);
   }
 
   Random rng = Random::derived(script_.seed, kTremorTag);
@@ -78,8 +79,10 @@ Operator::Operator(OperatorScript script) : script_(std::move(script)) {
     const double turn = i == 0 ? 0.0 : pose.turn_s;
     check_duration(turn, where + " turn_s", i == 0);
     t += turn;
-    const bool open_ended = script_.closed_loop && i + 1 == script_.poses.size();
-    append_hold(pose.up_sensor / norm, t, pose.hold_s, turn, open_ended);
+    if (script_.closed_loop && i + 1 == script_.poses.size())
+      append_open_hold(pose.up_sensor / norm, t, pose.hold_s, turn);
+    else
+      append_hold(pose.up_sensor / norm, t, pose.hold_s, turn, false);
     t += pose.hold_s;
   }
 }
@@ -106,6 +109,25 @@ void Operator::append_hold(const Eigen::Vector3d& up, double start_t_s, double h
   }
   holds_.push_back(h);
   plan_.push_back(plan);
+}
+
+void Operator::append_open_hold(const Eigen::Vector3d& up, double start_t_s, double hold_s,
+                                double turn_s) {
+  if (script_.lift_s <= 0.0) {
+    append_hold(up, start_t_s, hold_s, turn_s, true);
+    return;
+  }
+  // The lift is a "turn" into the same direction: the hand's push without a rotation. The
+  // waiting hold has no minimum time of its own: a request ends it after reaction_s.
+  append_hold(up, start_t_s, hold_s, turn_s, false);
+  append_hold(up, start_t_s + hold_s + script_.lift_s, 0.0, script_.lift_s, true);
+  plan_.back().waiting = true;
+}
+
+bool Operator::waiting_for_request(double t_s) const {
+  if (!plan_.back().waiting || !std::isinf(holds_.back().end_t_s))
+    return false;
+  return t_s >= holds_[holds_.size() - 2].end_t_s;  // from the lift's start on
 }
 
 std::size_t Operator::hold_at_or_before(double t_s) const {
@@ -200,8 +222,8 @@ bool Operator::request_pose(const Eigen::Vector3d& up_sensor, double t_now_s) {
     return false;
   HoldTruth& last = holds_.back();
   last.end_t_s = std::max(t_now_s + script_.reaction_s, last.start_t_s + plan_.back().hold_s);
-  append_hold(up_sensor / norm, last.end_t_s + script_.request_turn_s, script_.request_hold_s,
-              script_.request_turn_s, true);
+  append_open_hold(up_sensor / norm, last.end_t_s + script_.request_turn_s, script_.request_hold_s,
+                   script_.request_turn_s);
   return true;
 }
 

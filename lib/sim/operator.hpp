@@ -48,11 +48,15 @@ class Operator {
   bool is_still(double t_s) const;
   // End of the scripted session (open loop), or max_duration_s (closed loop).
   double end_t_s() const;
+  // Closed loop with lift_s > 0: true while the operator has lifted the sensor off its last
+  // hold, or holds it still again waiting for the next request (from the lift's start on).
+  bool waiting_for_request(double t_s) const;
 
   // Closed loop: asks the operator, at time t_now, to hold `up_sensor` next. The current last
   // hold ends at max(t_now + reaction_s, its start + its hold time); then a turn of
-  // request_turn_s and a new hold that lasts until the next request. Ignored (returns false) in
-  // open loop or for a zero vector. Requests queue up in order.
+  // request_turn_s and a new hold that lasts until the next request (with lift_s > 0: a hold of
+  // request_hold_s, the lift, and a waiting hold in the same pose until the next request).
+  // Ignored (returns false) in open loop or for a zero vector. Requests queue up in order.
   bool request_pose(const Eigen::Vector3d& up_sensor, double t_now_s);
 
   const std::vector<HoldTruth>& holds() const { return holds_; }
@@ -66,9 +70,12 @@ class Operator {
     double hold_s = 0.0;
     double turn_s = 0.0;
     Eigen::Vector3d turn_accel_dir = Eigen::Vector3d::UnitX();  // hand push during the turn
+    bool waiting = false;  // the hold after a lift, until the next request
   };
   void append_hold(const Eigen::Vector3d& up, double start_t_s, double hold_s, double turn_s,
                    bool open_ended);
+  // An open-ended hold: one of hold_s, then (lift_s > 0) the lift and the waiting hold.
+  void append_open_hold(const Eigen::Vector3d& up, double start_t_s, double hold_s, double turn_s);
   std::size_t hold_at_or_before(double t_s) const;
   Eigen::Vector3d tremor_g(double t_s) const;
   Eigen::Vector3d wobble(const Eigen::Vector3d& up, double t_s) const;

@@ -63,6 +63,12 @@ struct OperatorScript {
   double request_hold_s = 3.0;  // hold time of a requested pose (minimum; it waits for the next)
   double request_turn_s = 1.5;
   double reaction_s = 0.5;  // delay between a request and the start of the turn
+  // Closed loop: when > 0, an open-ended hold (the last scripted pose and every requested one)
+  // ends after its hold time with a lift: the hand picks the sensor up (a push of turn_peak_g
+  // over lift_s, the direction unchanged) and then holds the same pose still again until the
+  // next request. A hold counts for a detector only once the sensor moves, so the lift is what
+  // lets a guide answer with that hold included before the operator turns.
+  double lift_s = 0.0;
 };
 
 // The six faces (+x, -x, +y, -y, +z, -z), each held `hold_s`. Note: alone they leave the

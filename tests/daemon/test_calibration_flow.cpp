@@ -3,8 +3,12 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <set>
+#include <vector>
 
 #include "daemon_process.hpp"
 #include "io/calibration_file.hpp"
@@ -78,6 +82,65 @@ TEST(DaemonCalibration, WholeSessionByCommandsFindsTheTrueError) {
   EXPECT_TRUE(stored.matrix.isApprox(solved.matrix, 1e-12));
   const auto sample = wait_for<protocol::Sample>(c, 5s, [](const auto& s) { return s.calibrated; });
   ASSERT_TRUE(sample);
+}
+
+// The true up direction of a hold whose raw mean points along `raw_dir` (unit, nominal g): the
+// point s * raw_dir that the truth corrects to |a| = g (the quadratic in s of |M (s d - b)| = g).
+Eigen::Vector3d true_up(const Calibration& truth, const Eigen::Vector3d& raw_dir) {
+  const Eigen::Vector3d u = truth.matrix * raw_dir, v = truth.matrix * truth.bias;
+  const double g = truth.gravity_mps2, uv = u.dot(v);
+  const double s =
+      (uv + std::sqrt(uv * uv - u.squaredNorm() * (v.squaredNorm() - g * g))) / u.squaredNorm();
+  return (s * u - v).normalized();
+}
+
+Eigen::Vector3d to_vector(const protocol::Vector3& v) {
+  return {v[0], v[1], v[2]};
+}
+
+// Closed loop: after each hold the guided operator waits (still) for the guidance that includes
+// that hold, then turns to it. So every new orientation after the three opening ones is where
+// the first running solution after the previous hold pointed (before, the operator turned
+// before the guidance came and held directions the solver had chosen one pose earlier).
+TEST(DaemonCalibration, GuidedOperatorHoldsTheDirectionTheDaemonAskedFor) {
+  TempDir dir;
+  const Calibration truth = write_truth(dir.path(), 11);
+  DaemonProcess daemon(dir.path(), truth_config(dir.path()));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  auto c = daemon.connect();
+  c.send_line("?WATCH={\"enable\":true};\n");
+  c.send_line("?CALIBRATE;\n");
+  ASSERT_TRUE(
+      wait_for<protocol::CalProgress>(c, 5s, [](const auto& p) { return p.event == "started"; }));
+  Eigen::Vector3d asked = Eigen::Vector3d::Zero();  // the first guidance since the latest hold
+  bool after_revisit = false;  // the operator then picks a direction of its own
+  std::vector<double> misses_deg;
+  std::size_t orientations = 0;
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  while (orientations < 9 && std::chrono::steady_clock::now() < deadline) {
+    auto p = wait_for<protocol::CalProgress>(c, 10s);
+    ASSERT_TRUE(p) << daemon.log();
+    if (p->event == "solution" && asked.isZero() && p->next_orientation)
+      asked = to_vector(*p->next_orientation);
+    if (p->event != "orientation" && p->event != "revisit")
+      continue;
+    ASSERT_TRUE(p->gravity);
+    if (p->event == "orientation") {
+      orientations = p->orientations;
+      if (orientations >= 4 && !asked.isZero() && !after_revisit) {
+        const double cos_angle = true_up(truth, to_vector(*p->gravity)).dot(asked);
+        misses_deg.push_back(std::acos(std::clamp(cos_angle, -1.0, 1.0)) * 180.0 / M_PI);
+      }
+    }
+    after_revisit = p->event == "revisit";
+    asked.setZero();
+  }
+  ASSERT_GE(orientations, 9u) << daemon.log();
+  ASSERT_GE(misses_deg.size(), 4u) << daemon.log();
+  for (std::size_t i = 0; i < misses_deg.size(); ++i)
+    EXPECT_LT(misses_deg[i], 2.0) << "guided pose " << i + 1 << " is not the one asked for";
+  c.send_line("?CANCEL;\n");
+  EXPECT_TRUE(wait_for<protocol::CalResult>(c, 10s));
 }
 
 TEST(DaemonCalibration, StoredCalibrationSurvivesARestartAndCancelKeepsIt) {

@@ -122,6 +122,58 @@ TEST(Operator, ClosedLoopHoldsTheRequestedPose) {
   EXPECT_FALSE(open_op.request_pose(wanted, 1.0));
 }
 
+// With lift_s the operator ends each open-ended hold by picking the sensor up (motion without
+// a turn), then holds the same pose still until asked: what lets a guide answer before the turn.
+TEST(Operator, ClosedLoopWithALiftWaitsStillInThePoseForTheRequest) {
+  OperatorScript s;
+  s.poses = poses_from_directions({Eigen::Vector3d::UnitZ()}, 2.0);
+  s.closed_loop = true;
+  s.lift_s = 0.6;
+  Operator op(s);
+  ASSERT_EQ(op.holds().size(), 2u);
+  const HoldTruth& held = op.holds()[0];
+  const HoldTruth& waiting = op.holds()[1];
+  EXPECT_DOUBLE_EQ(held.end_t_s, 2.0);
+  EXPECT_DOUBLE_EQ(waiting.start_t_s, 2.0 + s.lift_s);
+  EXPECT_TRUE(std::isinf(waiting.end_t_s));
+  EXPECT_EQ(waiting.up_sensor, held.up_sensor);
+  // The lift moves the sensor (the hand's push) without turning it, and is not still.
+  const double mid_lift = 2.0 + 0.25 * s.lift_s;
+  EXPECT_GT((op.specific_force_g(mid_lift) - Eigen::Vector3d::UnitZ()).norm(), 0.1);
+  EXPECT_LT((op.nominal_up(mid_lift) - Eigen::Vector3d::UnitZ()).norm(), 1e-12);
+  EXPECT_FALSE(op.is_still(mid_lift));
+  EXPECT_FALSE(op.waiting_for_request(1.9));
+  EXPECT_TRUE(op.waiting_for_request(mid_lift));
+  EXPECT_TRUE(op.waiting_for_request(20.0));
+  EXPECT_TRUE(op.is_still(20.0));
+  EXPECT_LT((op.specific_force_g(20.0) - Eigen::Vector3d::UnitZ()).norm(), 1e-12);
+
+  // A request ends the wait: turn, hold the requested pose, lift, wait again.
+  const Eigen::Vector3d wanted = Eigen::Vector3d(1, -1, 0.5).normalized();
+  ASSERT_TRUE(op.request_pose(wanted, 20.0));
+  ASSERT_EQ(op.holds().size(), 4u);
+  EXPECT_DOUBLE_EQ(op.holds()[1].end_t_s, 20.0 + s.reaction_s);
+  const double start = 20.0 + s.reaction_s + s.request_turn_s;
+  EXPECT_DOUBLE_EQ(op.holds()[2].start_t_s, start);
+  EXPECT_DOUBLE_EQ(op.holds()[2].end_t_s, start + s.request_hold_s);
+  EXPECT_DOUBLE_EQ(op.holds()[3].start_t_s, start + s.request_hold_s + s.lift_s);
+  EXPECT_LT((op.specific_force_g(start + 1.0) - wanted).norm(), 1e-12);
+  EXPECT_FALSE(op.waiting_for_request(start + 1.0));
+  EXPECT_TRUE(op.waiting_for_request(start + s.request_hold_s + 0.1));
+  EXPECT_LT((op.specific_force_g(start + 10.0) - wanted).norm(), 1e-12);
+
+  // A request that comes during the lift (even with no reaction time) lets the lift finish.
+  OperatorScript quick = s;
+  quick.reaction_s = 0.0;
+  Operator early(quick);
+  ASSERT_TRUE(early.request_pose(wanted, mid_lift));
+  EXPECT_DOUBLE_EQ(early.holds()[1].end_t_s, 2.0 + s.lift_s);
+
+  // Without a lift there is no waiting hold (the behaviour above).
+  s.lift_s = 0.0;
+  EXPECT_FALSE(Operator(s).waiting_for_request(20.0));
+}
+
 TEST(Operator, RejectsBadScripts) {
   EXPECT_THROW(Operator(OperatorScript{}), Error);
   OperatorScript s = faces_script();
