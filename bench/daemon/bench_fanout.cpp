@@ -4,7 +4,7 @@
 //   p50_us, p99_us, max_us  latency from the sample's acquisition (its t_mono) to the client
 //   rss_mb   the daemon's peak resident set (VmHWM)
 //   lost     samples the reading clients did not get (sequence gaps)
-// Arguments: clients, stalled clients (WATCH and never read).
+// Arguments: clients, stalled clients (WATCH and never read), io_uring ([socket] io_uring).
 // BM_RingFanout: the same with every client reading the shared-memory sample ring
 // (?WATCH={"shm":true}), one thread per client as separate programs would.
 #include <benchmark/benchmark.h>
@@ -48,7 +48,7 @@ struct Daemon {
   pid_t pid = -1;
   std::string socket;
 
-  Daemon() {
+  explicit Daemon(bool io_uring = true) {
     std::string pattern = "/tmp/accelcald-bench-XXXXXX";
     dir = ::mkdtemp(pattern.data());
     socket = (dir / "s.sock").string();
@@ -57,6 +57,7 @@ struct Daemon {
                                   << (dir / "state").string()
                                   << "\"\nstart_when_uncalibrated = false\n"
                                   << "[socket]\npath = \"" << socket << "\"\nmax_clients = 256\n"
+                                  << "io_uring = " << (io_uring ? "true" : "false") << "\n"
                                   << "[logging]\nlevel = \"warn\"\n";
     pid = ::fork();
     if (pid == 0) {
@@ -120,7 +121,7 @@ struct Reader {
 void BM_Fanout(benchmark::State& state) {
   const int clients = static_cast<int>(state.range(0));
   const int stalled = static_cast<int>(state.range(1));
-  Daemon daemon;
+  Daemon daemon(state.range(2) != 0);
   std::vector<int> stalled_fds;
   for (int i = 0; i < stalled; ++i)
     stalled_fds.push_back(connect_to(daemon.socket));
@@ -286,10 +287,11 @@ BENCHMARK(BM_RingFanout)
     ->UseRealTime();
 
 BENCHMARK(BM_Fanout)
-    ->ArgNames({"clients", "stalled"})
-    ->Args({64, 0})
-    ->Args({64, 1})
-    ->Args({1, 0})
+    ->ArgNames({"clients", "stalled", "io_uring"})
+    ->Args({64, 0, 1})
+    ->Args({64, 1, 1})
+    ->Args({64, 0, 0})  // the same with one sendmsg per client and sample
+    ->Args({1, 0, 1})
     ->Iterations(1)
     ->Unit(benchmark::kSecond)
     ->UseRealTime();
