@@ -1,8 +1,10 @@
-# accelcal_add_rooms(): adds every sub-folder of the current source dir that has a
-# CMakeLists.txt, the library rooms first in dependency order, then the rest sorted. A folder
-# without one is skipped, so a room can land on its own.
+# accelcal_add_rooms([FIRST folder...]): adds every sub-folder of the current source dir that
+# has a CMakeLists.txt: the FIRST folders in the order given (what the others build on, e.g.
+# tests/common, daemon/gpio), then the library rooms in dependency order, then the rest sorted.
+# A folder without a CMakeLists.txt is skipped, so a room can land on its own.
 function(accelcal_add_rooms)
-  set(ordered core calib sensor sim io protocol)
+  cmake_parse_arguments(PARSE_ARGV 0 arg "" "" "FIRST")
+  set(ordered ${arg_FIRST} core calib sensor sim io protocol)
   file(GLOB children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
        ${CMAKE_CURRENT_SOURCE_DIR}/*)
   list(SORT children)

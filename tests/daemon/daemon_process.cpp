@@ -7,7 +7,6 @@
 #include <unistd.h>
 
 #include <Eigen/Dense>
-#include <array>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -17,20 +16,6 @@
 #include "accelcal/error.hpp"
 
 namespace accelcal::test {
-
-TempDir::TempDir() {
-  std::string pattern = (std::filesystem::temp_directory_path() / "accelcald-test-XXXXXX").string();
-  if (::mkdtemp(pattern.data()) == nullptr)
-    throw std::runtime_error("mkdtemp failed");
-  path_ = pattern;
-  // Traversable by other users (the unprivileged-peer test connects as nobody).
-  std::filesystem::permissions(path_, std::filesystem::perms(0755));
-}
-
-TempDir::~TempDir() {
-  std::error_code ec;
-  std::filesystem::remove_all(path_, ec);
-}
 
 std::string fast_sim_config(const std::filesystem::path& dir, const std::string& extra) {
   return fmt::format(R"([sensor]
@@ -149,54 +134,6 @@ double rms_error_mg(const Calibration& solved, const Calibration& truth) {
     ++n;
   }
   return std::sqrt(sum / n) / truth.gravity_mps2 * 1000.0;
-}
-
-RunResult run_program(const std::vector<std::string>& argv, std::chrono::milliseconds timeout) {
-  std::array<int, 2> pipe_fds{};
-  if (::pipe(pipe_fds.data()) != 0)
-    throw std::runtime_error("pipe failed");
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::dup2(pipe_fds[1], STDOUT_FILENO);
-    ::dup2(pipe_fds[1], STDERR_FILENO);
-    ::close(pipe_fds[0]);
-    std::vector<char*> args;
-    for (const auto& a : argv)
-      args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    ::execv(args[0], args.data());
-    ::_exit(127);
-  }
-  ::close(pipe_fds[1]);
-  ::fcntl(pipe_fds[0], F_SETFL, O_NONBLOCK);
-  RunResult result;
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  for (;;) {
-    char buffer[4096];
-    const ssize_t n = ::read(pipe_fds[0], buffer, sizeof buffer);
-    if (n > 0) {
-      result.output.append(buffer, static_cast<std::size_t>(n));
-      continue;
-    }
-    int status = 0;
-    if (::waitpid(pid, &status, WNOHANG) == pid) {
-      // The child may have written its last words after our previous read: keep them.
-      ssize_t rest = 0;
-      while ((rest = ::read(pipe_fds[0], buffer, sizeof buffer)) > 0)
-        result.output.append(buffer, static_cast<std::size_t>(rest));
-      result.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      break;
-    }
-    if (std::chrono::steady_clock::now() > deadline) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, nullptr, 0);
-      result.status = -1;
-      break;
-    }
-    std::this_thread::sleep_for(5ms);
-  }
-  ::close(pipe_fds[0]);
-  return result;
 }
 
 }  // namespace accelcal::test

@@ -1,6 +1,6 @@
-// Test harness: a temporary directory, an accelcald process started from a config written
-// there, and clients connected to its socket. Every wait is bounded; the destructor stops the
-// daemon (SIGTERM, then SIGKILL) and removes the directory.
+// Test harness: an accelcald process started from a config written to a directory (a
+// tests/common TempDir), and clients connected to its socket. Every wait is bounded; the
+// destructor stops the daemon (SIGTERM, then SIGKILL).
 #pragma once
 
 #include <sys/types.h>
@@ -13,21 +13,12 @@
 #include <vector>
 
 #include "accelcal/calibration.hpp"
+#include "common/temp_dir.hpp"
 #include "protocol/connection.hpp"
 
 namespace accelcal::test {
 
 using namespace std::chrono_literals;
-
-class TempDir {
- public:
-  TempDir();
-  ~TempDir();
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
 
 // A simulated-sensor configuration fast enough for tests: 100 Hz at time_scale 20.
 std::string fast_sim_config(const std::filesystem::path& dir, const std::string& extra = "");
@@ -74,12 +65,5 @@ std::optional<T> wait_for(protocol::Connection& c, std::chrono::milliseconds tim
 // RMS error (mg) of `solved` correcting the sensor whose exact correction is `truth`, over
 // many directions: what a calibration achieves, measured against the simulator's truth.
 double rms_error_mg(const Calibration& solved, const Calibration& truth);
-
-// Runs a program, returns its exit status and output (stdout + stderr).
-struct RunResult {
-  int status = -1;
-  std::string output;
-};
-RunResult run_program(const std::vector<std::string>& argv, std::chrono::milliseconds timeout);
 
 }  // namespace accelcal::test

@@ -12,11 +12,15 @@
 #include <string>
 
 #include "accelcal/error.hpp"
+#include "common/run_program.hpp"
 #include "daemon_process.hpp"
 #include "protocol/codec.hpp"
 
 namespace accelcal::test {
 namespace {
+
+// What accelcald and accelctl print on stdout and stderr, read as one text.
+const RunOptions kCombinedOutput{.stdin_file = {}, .merge_stderr = true, .timeout = 10s};
 
 TEST(DaemonProtocol, GreetsWithVersionAndAnswersStatus) {
   TempDir dir;
@@ -131,7 +135,7 @@ TEST(DaemonProtocol, ControlCommandsAreRefusedForAnUnprivilegedPeer) {
   const passwd* nobody = ::getpwnam("nobody");
   if (nobody == nullptr)
     GTEST_SKIP() << "no user nobody";
-  TempDir dir;
+  TempDir dir("accelcald-test", TempDir::kTraversable);  // nobody reaches the socket in it
   std::string config = fast_sim_config(dir.path());
   config.replace(config.find("[socket]\n"), 9, "[socket]\nmode = \"0666\"\n");
   DaemonProcess daemon(dir.path(), config);
@@ -176,35 +180,36 @@ TEST(DaemonConfig, ShippedConfigurationIsValid) {
   const auto r =
       run_program({ACCELCALD_PATH, "--config",
                    std::string(ACCELCAL_SOURCE_DIR) + "/config/accelcald.toml", "--check-config"},
-                  10s);
-  EXPECT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("configuration OK"), std::string::npos);
+                  kCombinedOutput);
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("configuration OK"), std::string::npos);
 }
 
 TEST(DaemonConfig, BadConfigurationNamesFileLineAndColumn) {
   TempDir dir;
   const auto path = dir.path() / "bad.toml";
   std::ofstream(path) << "[sensor]\nkind = \"sim\"\nrate_hz = \"fast\"\n";
-  auto r = run_program({ACCELCALD_PATH, "--config", path.string(), "--check-config"}, 10s);
-  EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find(path.string() + ":3:11"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("rate_hz"), std::string::npos) << r.output;
+  auto r =
+      run_program({ACCELCALD_PATH, "--config", path.string(), "--check-config"}, kCombinedOutput);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find(path.string() + ":3:11"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("rate_hz"), std::string::npos) << r.out;
 
   std::ofstream(path) << "[socket]\npaht = \"/tmp/x\"\n";
-  r = run_program({ACCELCALD_PATH, "--config", path.string(), "--check-config"}, 10s);
-  EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find(path.string() + ":2:1"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("unknown key 'paht'"), std::string::npos) << r.output;
+  r = run_program({ACCELCALD_PATH, "--config", path.string(), "--check-config"}, kCombinedOutput);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find(path.string() + ":2:1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("unknown key 'paht'"), std::string::npos) << r.out;
 
   std::ofstream(path) << "[calibration\n";
-  r = run_program({ACCELCALD_PATH, "--config", path.string(), "--check-config"}, 10s);
-  EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find(path.string() + ":1:"), std::string::npos) << r.output;
+  r = run_program({ACCELCALD_PATH, "--config", path.string(), "--check-config"}, kCombinedOutput);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find(path.string() + ":1:"), std::string::npos) << r.out;
 
   // Command-line overrides are checked the same way.
-  r = run_program({ACCELCALD_PATH, "--check-config", "-o", "sensor.kind=spi"}, 10s);
-  EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("\"spi\" is not one of"), std::string::npos) << r.output;
+  r = run_program({ACCELCALD_PATH, "--check-config", "-o", "sensor.kind=spi"}, kCombinedOutput);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("\"spi\" is not one of"), std::string::npos) << r.out;
 }
 
 TEST(DaemonAccelctl, StatusAndShowWork) {
@@ -212,23 +217,24 @@ TEST(DaemonAccelctl, StatusAndShowWork) {
   DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
   ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
   const std::string sock = daemon.socket_path().string();
-  auto r = run_program({ACCELCTL_PATH, "--socket", sock, "status", "--json"}, 10s);
-  ASSERT_EQ(r.status, 0) << r.output;
-  const auto status = protocol::decode(r.output);
+  auto r = run_program({ACCELCTL_PATH, "--socket", sock, "status", "--json"}, kCombinedOutput);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto status = protocol::decode(r.out);
   ASSERT_TRUE(std::holds_alternative<protocol::Status>(status));
-  r = run_program({ACCELCTL_PATH, "--socket", sock, "watch", "--count", "5", "--json"}, 10s);
-  ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 5 + 1);  // WATCH echo + 5
-  r = run_program({ACCELCTL_PATH, "--socket", sock, "show"}, 10s);
-  EXPECT_EQ(r.status, 1);  // nothing stored yet
-  EXPECT_NE(r.output.find("no calibration stored"), std::string::npos) << r.output;
-  r = run_program({ACCELCTL_PATH, "--socket", sock, "finish"}, 10s);
-  EXPECT_EQ(r.status, 1);  // no session running: refused
-  EXPECT_NE(r.output.find("no calibration is running"), std::string::npos) << r.output;
+  r = run_program({ACCELCTL_PATH, "--socket", sock, "watch", "--count", "5", "--json"},
+                  kCombinedOutput);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 5 + 1);  // WATCH echo + 5
+  r = run_program({ACCELCTL_PATH, "--socket", sock, "show"}, kCombinedOutput);
+  EXPECT_EQ(r.exit_code, 1);  // nothing stored yet
+  EXPECT_NE(r.out.find("no calibration stored"), std::string::npos) << r.out;
+  r = run_program({ACCELCTL_PATH, "--socket", sock, "finish"}, kCombinedOutput);
+  EXPECT_EQ(r.exit_code, 1);  // no session running: refused
+  EXPECT_NE(r.out.find("no calibration is running"), std::string::npos) << r.out;
   r = run_program({ACCELCTL_PATH, "--socket", sock, "record", (dir.path() / "rec.csv").string(),
                    "--count", "20"},
-                  10s);
-  ASSERT_EQ(r.status, 0) << r.output;
+                  kCombinedOutput);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
   std::ifstream csv(dir.path() / "rec.csv");
   std::string line;
   int data_lines = 0;

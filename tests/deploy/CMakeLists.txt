@@ -5,8 +5,8 @@ include(GoogleTest)
 add_executable(test_systemd_notify test_systemd_notify.cpp
                                    ${PROJECT_SOURCE_DIR}/daemon/systemd_notify.cpp)
 target_include_directories(test_systemd_notify PRIVATE ${PROJECT_SOURCE_DIR}/daemon)
-target_link_libraries(test_systemd_notify PRIVATE accelcal::core accelcal_warnings
-                      GTest::gtest_main)
+target_link_libraries(test_systemd_notify PRIVATE accelcal::core accelcal_test_common
+                      accelcal_warnings GTest::gtest_main)
 if(TARGET PkgConfig::SYSTEMD)
   target_link_libraries(test_systemd_notify PRIVATE PkgConfig::SYSTEMD)
 endif()

@@ -12,27 +12,14 @@
 #include <string>
 
 #include "accelcal/error.hpp"
+#include "accelcal/unique_fd.hpp"
+#include "common/temp_dir.hpp"
 #include "gtest/gtest.h"
 
 namespace accelcal::systemd {
 namespace {
 
 namespace fs = std::filesystem;
-
-class Fd {
- public:
-  explicit Fd(int fd) : fd_(fd) {}
-  Fd(const Fd&) = delete;
-  Fd& operator=(const Fd&) = delete;
-  ~Fd() {
-    if (fd_ >= 0)
-      ::close(fd_);
-  }
-  int get() const { return fd_; }
-
- private:
-  int fd_;
-};
 
 sockaddr_un address_of(const fs::path& path) {
   sockaddr_un addr{};
@@ -56,18 +43,13 @@ int bound_socket(int type, const fs::path& path) {
 // A fresh directory for socket files, and the environment systemd would set, undone after.
 class SystemdNotify : public ::testing::Test {
  protected:
-  void SetUp() override {
-    char name[] = "/tmp/accelcal-sdnotify-XXXXXX";
-    ASSERT_NE(::mkdtemp(name), nullptr);
-    dir_ = name;
-  }
   void TearDown() override {
     for (const char* var : {"NOTIFY_SOCKET", "WATCHDOG_USEC", "WATCHDOG_PID", "LISTEN_FDS",
                             "LISTEN_PID", "LISTEN_FDNAMES"})
       ::unsetenv(var);
-    fs::remove_all(dir_);
   }
-  fs::path dir_;
+  test::TempDir temp_{"accelcal-sdnotify"};
+  const fs::path& dir_ = temp_.path();
 };
 
 std::string receive(int fd) {
@@ -77,7 +59,7 @@ std::string receive(int fd) {
 }
 
 TEST_F(SystemdNotify, ReadySendsReadyAndAOneLineStatus) {
-  Fd systemd(bound_socket(SOCK_DGRAM, dir_ / "notify"));
+  UniqueFd systemd(bound_socket(SOCK_DGRAM, dir_ / "notify"));
   ::setenv("NOTIFY_SOCKET", (dir_ / "notify").c_str(), 1);
 
   EXPECT_TRUE(notify_ready("streaming\nuncalibrated"));
@@ -85,7 +67,7 @@ TEST_F(SystemdNotify, ReadySendsReadyAndAOneLineStatus) {
 }
 
 TEST_F(SystemdNotify, EachMessageSendsItsAssignment) {
-  Fd systemd(bound_socket(SOCK_DGRAM, dir_ / "notify"));
+  UniqueFd systemd(bound_socket(SOCK_DGRAM, dir_ / "notify"));
   ::setenv("NOTIFY_SOCKET", (dir_ / "notify").c_str(), 1);
 
   EXPECT_TRUE(notify_status("calibrating: 4 orientations"));
@@ -168,10 +150,10 @@ TEST_F(SystemdNotify, TakesThePassedListeningSocket) {
   EXPECT_TRUE(::fcntl(*fd, F_GETFD) & FD_CLOEXEC);
 
   // It is the socket at `path`: a client connecting there is accepted on it.
-  Fd client(::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0));
+  UniqueFd client(::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0));
   const sockaddr_un addr = address_of(path);
   ASSERT_EQ(::connect(client.get(), reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)), 0);
-  Fd accepted(::accept4(*fd, nullptr, nullptr, SOCK_CLOEXEC));
+  UniqueFd accepted(::accept4(*fd, nullptr, nullptr, SOCK_CLOEXEC));
   EXPECT_GE(accepted.get(), 0);
 }
 

@@ -5,7 +5,8 @@ add_executable(test_io
   test_calibration_file.cpp
   test_calibration_store.cpp
   test_format_doc.cpp)
-target_link_libraries(test_io PRIVATE accelcal::io accelcal_warnings GTest::gtest_main)
+target_link_libraries(test_io PRIVATE accelcal::io accelcal_test_common accelcal_warnings
+                      GTest::gtest_main)
 target_compile_definitions(test_io PRIVATE
   ACCELCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ACCELCAL_SHARED_DATA_DIR="${ACCELCAL_SHARED_DATA_DIR}")

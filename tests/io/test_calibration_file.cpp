@@ -2,21 +2,22 @@
 
 #include <cmath>
 
+#include "common/files.hpp"
+#include "common/temp_dir.hpp"
 #include "io/atomic_file.hpp"
 #include "io/calibration_file.hpp"
 #include "io/calibration_json.hpp"
 #include "io/format_error.hpp"
 #include "sample_calibration.hpp"
-#include "temp_dir.hpp"
 
 namespace accelcal::io {
 namespace {
 
-using testing::slurp;
-using testing::spit;
+using test::slurp;
+using test::spit;
 
 TEST(CalibrationFile, SaveThenLoadGivesTheSameCalibration) {
-  testing::TempDir dir;
+  test::TempDir dir;
   const auto path = dir.path() / "cal.json";
   const Calibration c = testing::full_calibration();
   save_calibration(path, c);
@@ -24,11 +25,11 @@ TEST(CalibrationFile, SaveThenLoadGivesTheSameCalibration) {
   const Calibration back = load_calibration(path);
   EXPECT_EQ(back.matrix, c.matrix);
   EXPECT_EQ(back.covariance, c.covariance);
-  EXPECT_EQ(testing::count_entries(dir.path()), 1u);  // no temporary file left behind
+  EXPECT_EQ(test::count_entries(dir.path()), 1u);  // no temporary file left behind
 }
 
 TEST(CalibrationFile, FailedSaveLeavesTheOldFileUntouched) {
-  testing::TempDir dir;
+  test::TempDir dir;
   const auto path = dir.path() / "cal.json";
   save_calibration(path, testing::full_calibration());
   const std::string before = slurp(path);
@@ -50,11 +51,11 @@ TEST(CalibrationFile, FailedSaveLeavesTheOldFileUntouched) {
     EXPECT_NE(std::string(e.what()).find("blocked.json"), std::string::npos) << e.what();
   }
   EXPECT_EQ(slurp(blocked / "keep"), "x");
-  EXPECT_EQ(testing::count_entries(dir.path()), 2u);  // cal.json and blocked.json only
+  EXPECT_EQ(test::count_entries(dir.path()), 2u);  // cal.json and blocked.json only
 }
 
 TEST(CalibrationFile, SaveIntoAMissingDirectoryFailsNamingIt) {
-  testing::TempDir dir;
+  test::TempDir dir;
   try {
     save_calibration(dir.path() / "no" / "cal.json", testing::full_calibration());
     FAIL();
@@ -64,7 +65,7 @@ TEST(CalibrationFile, SaveIntoAMissingDirectoryFailsNamingIt) {
 }
 
 TEST(CalibrationFile, CorruptFilesNameTheFileAndThePlace) {
-  testing::TempDir dir;
+  test::TempDir dir;
   const auto path = dir.path() / "cal.json";
   const std::string good = calibration_to_text(testing::full_calibration());
   spit(path, good.substr(0, 200));  // truncated

@@ -1,11 +1,12 @@
 #include <gtest/gtest.h>
 
+#include "common/files.hpp"
+#include "common/temp_dir.hpp"
 #include "io/calibration_file.hpp"
 #include "io/calibration_json.hpp"
 #include "io/calibration_store.hpp"
 #include "io/format_error.hpp"
 #include "sample_calibration.hpp"
-#include "temp_dir.hpp"
 
 namespace accelcal::io {
 namespace {
@@ -17,7 +18,7 @@ Calibration numbered(int n) {
 }
 
 TEST(CalibrationStore, EmptyStoreLoadsNothingAndNoError) {
-  testing::TempDir dir;
+  test::TempDir dir;
   CalibrationStore store(dir.path() / "state");
   const auto r = store.load();
   EXPECT_FALSE(r.calibration.has_value());
@@ -26,7 +27,7 @@ TEST(CalibrationStore, EmptyStoreLoadsNothingAndNoError) {
 }
 
 TEST(CalibrationStore, ReplaceKeepsTheLastFewAndRestoresThem) {
-  testing::TempDir dir;
+  test::TempDir dir;
   CalibrationStore store(dir.path(), 3);
   for (int n = 1; n <= 6; ++n)
     store.replace(numbered(n), QualityGate::kPassed);
@@ -50,22 +51,22 @@ TEST(CalibrationStore, ReplaceKeepsTheLastFewAndRestoresThem) {
 }
 
 TEST(CalibrationStore, RefusesACalibrationThatFailedTheGate) {
-  testing::TempDir dir;
+  test::TempDir dir;
   CalibrationStore store(dir.path());
   store.replace(numbered(1), QualityGate::kPassed);
-  const std::string before = testing::slurp(store.current_path());
+  const std::string before = test::slurp(store.current_path());
   EXPECT_THROW(store.replace(numbered(2), QualityGate::kRejected), Error);
-  EXPECT_EQ(testing::slurp(store.current_path()), before);
+  EXPECT_EQ(test::slurp(store.current_path()), before);
   EXPECT_TRUE(store.history().empty());
 }
 
 TEST(CalibrationStore, CorruptCurrentFileIsMovedAsideWithAClearError) {
-  testing::TempDir dir;
+  test::TempDir dir;
   CalibrationStore store(dir.path());
   store.replace(numbered(1), QualityGate::kPassed);
   const std::string text = calibration_to_text(numbered(2));
   const std::string bad = text.substr(0, text.size() - 40);  // truncated by a crash elsewhere
-  testing::spit(store.current_path(), bad);
+  test::spit(store.current_path(), bad);
 
   const auto r = store.load();
   EXPECT_FALSE(r.calibration.has_value());
@@ -74,7 +75,7 @@ TEST(CalibrationStore, CorruptCurrentFileIsMovedAsideWithAClearError) {
   EXPECT_NE(r.error.find("moved aside"), std::string::npos) << r.error;
   EXPECT_FALSE(std::filesystem::exists(store.current_path()));
   ASSERT_TRUE(std::filesystem::exists(r.moved_aside_to));
-  EXPECT_EQ(testing::slurp(r.moved_aside_to), bad);  // kept byte for byte
+  EXPECT_EQ(test::slurp(r.moved_aside_to), bad);  // kept byte for byte
   EXPECT_NE(r.moved_aside_to.filename().string().find("calibration.json.bad-"), std::string::npos);
 
   // The next load starts clean; a new calibration can be stored.
@@ -84,7 +85,7 @@ TEST(CalibrationStore, CorruptCurrentFileIsMovedAsideWithAClearError) {
 }
 
 TEST(CalibrationStore, AHistoryEntryThatDoesNotLoadIsReportedAndNotRestored) {
-  testing::TempDir dir;
+  test::TempDir dir;
   CalibrationStore store(dir.path());
   store.replace(numbered(1), QualityGate::kPassed);
   store.replace(numbered(2), QualityGate::kPassed);
@@ -92,11 +93,11 @@ TEST(CalibrationStore, AHistoryEntryThatDoesNotLoadIsReportedAndNotRestored) {
   ASSERT_EQ(h.size(), 1u);
   // Break the history entry (it is a hard link of the old file: replace, don't edit in place).
   std::filesystem::remove(h[0].path);
-  testing::spit(h[0].path, "{\"format\": \"accelcal-calibration\", \"version\": 7}");
+  test::spit(h[0].path, "{\"format\": \"accelcal-calibration\", \"version\": 7}");
   EXPECT_NE(store.history()[0].error.find("unsupported version 7"), std::string::npos);
-  const std::string before = testing::slurp(store.current_path());
+  const std::string before = test::slurp(store.current_path());
   EXPECT_THROW(store.restore(1), FormatError);
-  EXPECT_EQ(testing::slurp(store.current_path()), before);
+  EXPECT_EQ(test::slurp(store.current_path()), before);
 }
 
 }  // namespace

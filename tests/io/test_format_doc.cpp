@@ -7,9 +7,10 @@
 #include <set>
 #include <string>
 
+#include "common/files.hpp"
+#include "common/temp_dir.hpp"
 #include "io/calibration_json.hpp"
 #include "sample_calibration.hpp"
-#include "temp_dir.hpp"
 
 namespace accelcal::io {
 namespace {
@@ -19,7 +20,7 @@ const std::filesystem::path kDoc =
 
 // The first ```json block after the heading `## Example`.
 std::string documented_example() {
-  const std::string md = testing::slurp(kDoc);
+  const std::string md = test::slurp(kDoc);
   const auto heading = md.find("\n## Example");
   if (heading == std::string::npos)
     return "";
@@ -42,7 +43,7 @@ TEST(CalibrationFormatDoc, TheDocumentedExampleLoads) {
 }
 
 TEST(CalibrationFormatDoc, EveryWrittenFieldIsInTheTable) {
-  const std::string md = testing::slurp(kDoc);
+  const std::string md = test::slurp(kDoc);
   const nlohmann::ordered_json j = calibration_to_json(testing::full_calibration());
   std::set<std::string> names;
   std::function<void(const nlohmann::ordered_json&, const std::string&)> walk =

@@ -3,8 +3,8 @@ if(NOT TARGET accelcal)
   return()
 endif()
 add_executable(test_tool test_solve.cpp test_bad_input.cpp test_commands.cpp test_xsens.cpp)
-target_link_libraries(test_tool PRIVATE accelcal::io accelcal::calib accelcal_warnings
-                      GTest::gtest_main)
+target_link_libraries(test_tool PRIVATE accelcal::io accelcal::calib accelcal_test_common
+                      accelcal_warnings GTest::gtest_main)
 target_compile_definitions(test_tool PRIVATE
   ACCELCAL_BINARY="$<TARGET_FILE:accelcal>"
   ACCELCAL_SHARED_DATA_DIR="${ACCELCAL_SHARED_DATA_DIR}")
