@@ -1,13 +1,9 @@
 # accelcald: the daemon. Its own code is daemon/*.cpp (built as a library so the tests and
 # benchmarks can link the pieces); deploy's systemd_*.cpp are picked up by the same glob.
-# daemon/gpio (engineer "gpio") is added first; gpio_link.cpp wires it in when it builds.
-file(GLOB _children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
-list(SORT _children)
-foreach(child IN LISTS _children)
-  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${child} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt)
-    add_subdirectory(${child})
-  endif()
-endforeach()
+# Sub-folders with a CMakeLists.txt are added first (cmake/add_rooms.cmake), daemon/gpio
+# (engineer "gpio") before any other, since the core below checks for its target;
+# gpio_link.cpp wires it in when it builds.
+accelcal_add_rooms(FIRST gpio)
 
 file(GLOB ACCELCALD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM ACCELCALD_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
