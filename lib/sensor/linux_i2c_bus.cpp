@@ -56,61 +56,31 @@ int smbus_access(int fd, char read_write, std::uint8_t command, int size,
 }
 }  // namespace
 
-LinuxI2cBus::LinuxI2cBus(std::string path) : path_(std::move(path)) {
-  fd_ = ::open(path_.c_str(), O_RDWR | O_CLOEXEC);
-  if (fd_ < 0) {
+LinuxI2cBus::LinuxI2cBus(std::string path)
+    : path_(std::move(path)), fd_(::open(path_.c_str(), O_RDWR | O_CLOEXEC)) {
+  if (!fd_) {
     const int err = errno;
     throw SystemError(path_, explain_open_errno(err, path_), err);
   }
   unsigned long bits = 0;
-  if (::ioctl(fd_, I2C_FUNCS, &bits) < 0) {
+  if (::ioctl(fd_.get(), I2C_FUNCS, &bits) < 0) {
     const int err = errno;
-    close_fd();
     throw SystemError(path_, "I2C_FUNCS: " + explain_open_errno(err, path_), err);
   }
   functions_.bits = bits;
   if (auto missing = functions_.missing_required(); !missing.empty()) {
-    close_fd();
     throw Error(path_, "the adapter lacks " + missing +
                            ", which the MPU6050 driver needs (check `i2cdetect -F` for what it "
                            "supports)");
   }
 }
 
-LinuxI2cBus::~LinuxI2cBus() {
-  close_fd();
-}
-
-LinuxI2cBus::LinuxI2cBus(LinuxI2cBus&& other) noexcept
-    : path_(std::move(other.path_)),
-      fd_(std::exchange(other.fd_, -1)),
-      selected_address_(std::exchange(other.selected_address_, -1)),
-      functions_(other.functions_) {}
-
-LinuxI2cBus& LinuxI2cBus::operator=(LinuxI2cBus&& other) noexcept {
-  if (this != &other) {
-    close_fd();
-    path_ = std::move(other.path_);
-    fd_ = std::exchange(other.fd_, -1);
-    selected_address_ = std::exchange(other.selected_address_, -1);
-    functions_ = other.functions_;
-  }
-  return *this;
-}
-
-void LinuxI2cBus::close_fd() noexcept {
-  if (fd_ >= 0)
-    ::close(fd_);
-  fd_ = -1;
-  selected_address_ = -1;
-}
-
 int LinuxI2cBus::select(std::uint8_t address) noexcept {
-  if (fd_ < 0)
+  if (!fd_)
     return EBADF;
   if (selected_address_ == address)
     return 0;
-  if (::ioctl(fd_, I2C_SLAVE, static_cast<unsigned long>(address)) < 0)
+  if (::ioctl(fd_.get(), I2C_SLAVE, static_cast<unsigned long>(address)) < 0)
     return errno;
   selected_address_ = address;
   return 0;
@@ -121,16 +91,16 @@ int LinuxI2cBus::probe(std::uint8_t address) noexcept {
     return err;
   i2c_smbus_data data{};
   if (functions_.read_byte())
-    return smbus_access(fd_, I2C_SMBUS_READ, 0, I2C_SMBUS_BYTE, &data);
+    return smbus_access(fd_.get(), I2C_SMBUS_READ, 0, I2C_SMBUS_BYTE, &data);
   // No receive-byte: read register 0 instead (harmless on the parts accelcal looks for).
-  return smbus_access(fd_, I2C_SMBUS_READ, 0, I2C_SMBUS_BYTE_DATA, &data);
+  return smbus_access(fd_.get(), I2C_SMBUS_READ, 0, I2C_SMBUS_BYTE_DATA, &data);
 }
 
 int LinuxI2cBus::read_byte(std::uint8_t address, std::uint8_t reg, std::uint8_t& value) noexcept {
   if (int err = select(address))
     return err;
   i2c_smbus_data data{};
-  if (int err = smbus_access(fd_, I2C_SMBUS_READ, reg, I2C_SMBUS_BYTE_DATA, &data))
+  if (int err = smbus_access(fd_.get(), I2C_SMBUS_READ, reg, I2C_SMBUS_BYTE_DATA, &data))
     return err;
   value = data.byte;
   return 0;
@@ -141,7 +111,7 @@ int LinuxI2cBus::write_byte(std::uint8_t address, std::uint8_t reg, std::uint8_t
     return err;
   i2c_smbus_data data{};
   data.byte = value;
-  return smbus_access(fd_, I2C_SMBUS_WRITE, reg, I2C_SMBUS_BYTE_DATA, &data);
+  return smbus_access(fd_.get(), I2C_SMBUS_WRITE, reg, I2C_SMBUS_BYTE_DATA, &data);
 }
 
 int LinuxI2cBus::read_block(std::uint8_t address, std::uint8_t reg,
@@ -152,7 +122,7 @@ int LinuxI2cBus::read_block(std::uint8_t address, std::uint8_t reg,
     return err;
   i2c_smbus_data data{};
   data.block[0] = static_cast<std::uint8_t>(out.size());  // length requested
-  if (int err = smbus_access(fd_, I2C_SMBUS_READ, reg, I2C_SMBUS_I2C_BLOCK_DATA, &data))
+  if (int err = smbus_access(fd_.get(), I2C_SMBUS_READ, reg, I2C_SMBUS_I2C_BLOCK_DATA, &data))
     return err;
   if (data.block[0] != out.size())
     return EIO;  // short read

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <string>
 
+#include "accelcal/unique_fd.hpp"
 #include "sensor/i2c_bus.hpp"
 
 namespace accelcal::sensor {
@@ -28,11 +29,9 @@ class LinuxI2cBus final : public I2cBus {
   // the errno (ENOENT: enable I2C on the board; EACCES: join group i2c; ENOTTY: not an I2C
   // adapter) or accelcal::Error naming the transfer types the adapter lacks.
   explicit LinuxI2cBus(std::string path);
-  ~LinuxI2cBus() override;
-  LinuxI2cBus(LinuxI2cBus&& other) noexcept;
-  LinuxI2cBus& operator=(LinuxI2cBus&& other) noexcept;
-  LinuxI2cBus(const LinuxI2cBus&) = delete;
-  LinuxI2cBus& operator=(const LinuxI2cBus&) = delete;
+  // Move-only (the UniqueFd): a moved-from bus answers every transfer with EBADF.
+  LinuxI2cBus(LinuxI2cBus&& other) noexcept = default;
+  LinuxI2cBus& operator=(LinuxI2cBus&& other) noexcept = default;
 
   const std::string& name() const override { return path_; }
   const AdapterFunctions& functions() const { return functions_; }
@@ -47,11 +46,10 @@ class LinuxI2cBus final : public I2cBus {
 
  private:
   int select(std::uint8_t address) noexcept;  // I2C_SLAVE, only when the address changes
-  void close_fd() noexcept;
 
   std::string path_;
-  int fd_ = -1;
-  int selected_address_ = -1;
+  UniqueFd fd_;
+  int selected_address_ = -1;  // the I2C_SLAVE address set on fd_, -1 for none yet
   AdapterFunctions functions_;
 };
 

@@ -1,8 +1,9 @@
 // The Linux i2c-dev bus's error paths, which need no I2C hardware: a missing bus, a file that is
-// not an adapter. Messages name the bus and say what to do.
+// not an adapter (and closed again). Messages name the bus and say what to do.
 #include <gtest/gtest.h>
 
 #include <cerrno>
+#include <filesystem>
 #include <string>
 
 #include "accelcal/error.hpp"
@@ -33,6 +34,21 @@ TEST(LinuxI2cBus, NotAnAdapterIsSaidSo) {
     EXPECT_EQ(e.errnum(), ENOTTY);
     EXPECT_NE(std::string(e.what()).find("not an I2C adapter"), std::string::npos) << e.what();
   }
+}
+
+std::size_t open_fds() {
+  std::size_t n = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator("/proc/self/fd"))
+    ++n;
+  return n;
+}
+
+// The device is opened before it is checked: a refused one must not stay open (UniqueFd).
+TEST(LinuxI2cBus, ARefusedDeviceIsClosedAgain) {
+  const std::size_t before = open_fds();
+  for (int i = 0; i < 16; ++i)
+    EXPECT_ANY_THROW(LinuxI2cBus("/dev/null"));
+  EXPECT_EQ(open_fds(), before);
 }
 
 TEST(I2cErrors, ExplanationsPointAtTheCause) {
