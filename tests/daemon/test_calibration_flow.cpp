@@ -33,16 +33,33 @@ std::string truth_config(const std::filesystem::path& dir, const std::string& ex
   return config;
 }
 
-TEST(DaemonCalibration, WholeSessionByCommandsFindsTheTrueError) {
+// A daemon on the simulated sensor with a known true error (seed 11, the guided operator), and
+// a client watching it.
+struct CalibratingDaemon {
   TempDir dir;
-  const Calibration truth = write_truth(dir.path(), 11);
-  DaemonProcess daemon(dir.path(), truth_config(dir.path()));
-  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
-  auto c = daemon.connect();
-  c.send_line("?WATCH={\"enable\":true};\n");
-  c.send_line("?CALIBRATE;\n");
-  ASSERT_TRUE(
-      wait_for<protocol::CalProgress>(c, 5s, [](const auto& p) { return p.event == "started"; }));
+  Calibration truth = write_truth(dir.path(), 11);
+  DaemonProcess daemon{dir.path(), truth_config(dir.path())};
+  std::optional<protocol::Connection> client;
+};
+
+// Connects, watches and starts a calibration session: fails (with the daemon's log) unless the
+// session has started.
+::testing::AssertionResult start_calibrating(CalibratingDaemon& d) {
+  if (!d.daemon.wait_ready())
+    return ::testing::AssertionFailure() << "accelcald did not start: " << d.daemon.log();
+  d.client.emplace(d.daemon.connect());
+  d.client->send_line("?WATCH={\"enable\":true};\n");
+  d.client->send_line("?CALIBRATE;\n");
+  if (!wait_for<protocol::CalProgress>(*d.client, 5s,
+                                       [](const auto& p) { return p.event == "started"; }))
+    return ::testing::AssertionFailure() << "no session started: " << d.daemon.log();
+  return ::testing::AssertionSuccess();
+}
+
+TEST(DaemonCalibration, WholeSessionByCommandsFindsTheTrueError) {
+  CalibratingDaemon session;
+  ASSERT_TRUE(start_calibrating(session));
+  protocol::Connection& c = *session.client;
   // Every new orientation is announced; from the third on a running solution follows with a
   // predicted error and a next orientation (unit vector).
   std::set<std::size_t> announced;
@@ -52,7 +69,7 @@ TEST(DaemonCalibration, WholeSessionByCommandsFindsTheTrueError) {
   while (std::chrono::steady_clock::now() < deadline &&
          (!solution || !(solution->predicted_error_mg.value_or(1e9) < 5.0))) {
     auto p = wait_for<protocol::CalProgress>(c, 10s);
-    ASSERT_TRUE(p) << daemon.log();
+    ASSERT_TRUE(p) << session.daemon.log();
     if (p->event == "orientation")
       announced.insert(p->orientations);
     if (p->event == "solution") {
@@ -64,21 +81,21 @@ TEST(DaemonCalibration, WholeSessionByCommandsFindsTheTrueError) {
       solution = p;
     }
   }
-  ASSERT_TRUE(solution) << daemon.log();
+  ASSERT_TRUE(solution) << session.daemon.log();
   EXPECT_TRUE(announced.count(1) && announced.count(2) && announced.count(3));
   c.send_line("?FINISH;\n");
   const auto result = wait_for<protocol::CalResult>(c, 30s);
-  ASSERT_TRUE(result) << daemon.log();
+  ASSERT_TRUE(result) << session.daemon.log();
   ASSERT_TRUE(result->accepted) << result->reason;
   const Calibration solved = io::calibration_from_json(result->calibration, "CAL_RESULT");
   const double predicted = solved.quality.predicted_rms_error_mg;
-  const double achieved = rms_error_mg(solved, truth);
-  const double uncorrected = rms_error_mg(Calibration::nominal(InputUnits::kG), truth);
+  const double achieved = rms_error_mg(solved, session.truth);
+  const double uncorrected = rms_error_mg(Calibration::nominal(InputUnits::kG), session.truth);
   EXPECT_LT(achieved, uncorrected / 5.0);
   // The prediction is a 1-sigma RMS figure: the achieved error stays within a few of it.
   EXPECT_LT(achieved, 3.0 * predicted + 0.5) << "predicted " << predicted;
   // Stored atomically where the configuration says, and served from now on.
-  const Calibration stored = io::load_calibration(daemon.state_dir() / "calibration.json");
+  const Calibration stored = io::load_calibration(session.daemon.state_dir() / "calibration.json");
   EXPECT_TRUE(stored.matrix.isApprox(solved.matrix, 1e-12));
   const auto sample = wait_for<protocol::Sample>(c, 5s, [](const auto& s) { return s.calibrated; });
   ASSERT_TRUE(sample);
@@ -103,15 +120,9 @@ Eigen::Vector3d to_vector(const protocol::Vector3& v) {
 // the first running solution after the previous hold pointed (before, the operator turned
 // before the guidance came and held directions the solver had chosen one pose earlier).
 TEST(DaemonCalibration, GuidedOperatorHoldsTheDirectionTheDaemonAskedFor) {
-  TempDir dir;
-  const Calibration truth = write_truth(dir.path(), 11);
-  DaemonProcess daemon(dir.path(), truth_config(dir.path()));
-  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
-  auto c = daemon.connect();
-  c.send_line("?WATCH={\"enable\":true};\n");
-  c.send_line("?CALIBRATE;\n");
-  ASSERT_TRUE(
-      wait_for<protocol::CalProgress>(c, 5s, [](const auto& p) { return p.event == "started"; }));
+  CalibratingDaemon session;
+  ASSERT_TRUE(start_calibrating(session));
+  protocol::Connection& c = *session.client;
   Eigen::Vector3d asked = Eigen::Vector3d::Zero();  // the first guidance since the latest hold
   bool after_revisit = false;  // the operator then picks a direction of its own
   std::vector<double> misses_deg;
@@ -119,7 +130,7 @@ TEST(DaemonCalibration, GuidedOperatorHoldsTheDirectionTheDaemonAskedFor) {
   const auto deadline = std::chrono::steady_clock::now() + 60s;
   while (orientations < 9 && std::chrono::steady_clock::now() < deadline) {
     auto p = wait_for<protocol::CalProgress>(c, 10s);
-    ASSERT_TRUE(p) << daemon.log();
+    ASSERT_TRUE(p) << session.daemon.log();
     if (p->event == "solution" && asked.isZero() && p->next_orientation)
       asked = to_vector(*p->next_orientation);
     if (p->event != "orientation" && p->event != "revisit")
@@ -128,15 +139,15 @@ TEST(DaemonCalibration, GuidedOperatorHoldsTheDirectionTheDaemonAskedFor) {
     if (p->event == "orientation") {
       orientations = p->orientations;
       if (orientations >= 4 && !asked.isZero() && !after_revisit) {
-        const double cos_angle = true_up(truth, to_vector(*p->gravity)).dot(asked);
+        const double cos_angle = true_up(session.truth, to_vector(*p->gravity)).dot(asked);
         misses_deg.push_back(std::acos(std::clamp(cos_angle, -1.0, 1.0)) * 180.0 / M_PI);
       }
     }
     after_revisit = p->event == "revisit";
     asked.setZero();
   }
-  ASSERT_GE(orientations, 9u) << daemon.log();
-  ASSERT_GE(misses_deg.size(), 4u) << daemon.log();
+  ASSERT_GE(orientations, 9u) << session.daemon.log();
+  ASSERT_GE(misses_deg.size(), 4u) << session.daemon.log();
   for (std::size_t i = 0; i < misses_deg.size(); ++i)
     EXPECT_LT(misses_deg[i], 2.0) << "guided pose " << i + 1 << " is not the one asked for";
   c.send_line("?CANCEL;\n");

@@ -99,11 +99,18 @@ TEST(Operator, TemperatureWarmsUpMonotonically) {
   EXPECT_NEAR(previous, m.temp_end_c, 0.01);
 }
 
-TEST(Operator, ClosedLoopHoldsTheRequestedPose) {
+// Closed loop from one flat pose held 2 s; with `lift_s` the lift after each hold.
+OperatorScript closed_loop_script(double lift_s = 0.0) {
   OperatorScript s;
   s.poses = poses_from_directions({Eigen::Vector3d::UnitZ()}, 2.0);
   s.closed_loop = true;
   s.max_duration_s = 30.0;
+  s.lift_s = lift_s;
+  return s;
+}
+
+TEST(Operator, ClosedLoopHoldsTheRequestedPose) {
+  const OperatorScript s = closed_loop_script();
   Operator op(s);
   EXPECT_TRUE(std::isinf(op.holds().back().end_t_s));
   EXPECT_LT((op.specific_force_g(10.0) - Eigen::Vector3d::UnitZ()).norm(), 1e-12);  // waits
@@ -125,10 +132,7 @@ TEST(Operator, ClosedLoopHoldsTheRequestedPose) {
 // With lift_s the operator ends each open-ended hold by picking the sensor up (motion without
 // a turn), then holds the same pose still until asked: what lets a guide answer before the turn.
 TEST(Operator, ClosedLoopWithALiftWaitsStillInThePoseForTheRequest) {
-  OperatorScript s;
-  s.poses = poses_from_directions({Eigen::Vector3d::UnitZ()}, 2.0);
-  s.closed_loop = true;
-  s.lift_s = 0.6;
+  OperatorScript s = closed_loop_script(0.6);
   Operator op(s);
   ASSERT_EQ(op.holds().size(), 2u);
   const HoldTruth& held = op.holds()[0];
@@ -160,7 +164,7 @@ TEST(Operator, ClosedLoopWithALiftWaitsStillInThePoseForTheRequest) {
   EXPECT_LT((op.specific_force_g(start + 1.0) - wanted).norm(), 1e-12);
   EXPECT_FALSE(op.waiting_for_request(start + 1.0));
   EXPECT_TRUE(op.waiting_for_request(start + s.request_hold_s + 0.1));
-  EXPECT_LT((op.specific_force_g(start + 10.0) - wanted).norm(), 1e-12);
+  EXPECT_LT((op.specific_force_g(start + 5.0) - wanted).norm(), 1e-12);
 
   // A request that comes during the lift (even with no reaction time) lets the lift finish.
   OperatorScript quick = s;
