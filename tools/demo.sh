@@ -94,7 +94,7 @@ echo
 echo "== accelctl calibrate: the simulated operator holds each pose 4 s and turns where told"
 "$accelctl" --socket "$sock" calibrate --max-wait 600
 echo
-sleep 1  # let the operator finish putting the sensor down
+sleep 1  # let the operator finish its last movement (the lift after its last hold)
 echo "== Corrected samples, sensor lying still (accelctl watch --count 5)"
 "$accelctl" --socket "$sock" watch --count 5
 echo
