@@ -175,6 +175,11 @@ SampleRingReader::SampleRingReader(UniqueFd fd) {
   if (st.st_size < static_cast<off_t>(sizeof(Header)))
     throw Error("sample ring file size", fmt::format("{} bytes is smaller than the {}-byte header",
                                                      st.st_size, sizeof(Header)));
+  // A file that can shrink under the mapping would crash this process (SIGBUS) on the next
+  // read: only a ring sealed against that is trusted.
+  const int seals = ::fcntl(fd.get(), F_GET_SEALS);
+  if (seals < 0 || (seals & F_SEAL_SHRINK) == 0)
+    throw Error("sample ring seals", "the file is not sealed against shrinking (F_SEAL_SHRINK)");
   void* map = ::mmap(nullptr, file_bytes, PROT_READ, MAP_SHARED, fd.get(), 0);
   if (map == MAP_FAILED)
     throw SystemError("sample ring", fmt::format("mmap of {} bytes failed", file_bytes), errno);

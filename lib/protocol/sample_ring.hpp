@@ -99,8 +99,9 @@ class SampleRingWriter {
 class SampleRingReader {
  public:
   // Maps `fd` PROT_READ, MAP_SHARED and validates the header (magic, version, sizes, capacity,
-  // file size): throws accelcal::Error naming the field that is wrong, accelcal::SystemError if
-  // fstat or mmap fails. The fd is closed once mapped.
+  // file size) and that the file is sealed against shrinking: throws accelcal::Error naming the
+  // field that is wrong, accelcal::SystemError if fstat or mmap fails. The fd is closed once
+  // mapped.
   explicit SampleRingReader(UniqueFd fd);
   SampleRingReader(SampleRingReader&& other) noexcept;
   SampleRingReader& operator=(SampleRingReader&& other) noexcept;

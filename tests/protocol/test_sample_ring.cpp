@@ -298,16 +298,21 @@ TEST(SampleRing, ReceiverCannotWriteResizeOrUnsealTheRing) {
   ::munmap(map, writer.size_bytes());
 }
 
-// A copy of a real ring's file, changed by `edit`, in a new memfd of `size` bytes.
-UniqueFd edited_ring(std::size_t size, const std::function<void(std::vector<char>&)>& edit) {
+// A copy of a real ring's file, changed by `edit`, in a new memfd of `size` bytes (sealed
+// against resizing unless `seal` is false).
+UniqueFd edited_ring(std::size_t size, const std::function<void(std::vector<char>&)>& edit,
+                     bool seal = true) {
   const SampleRingWriter writer(16);
   std::vector<char> bytes(writer.size_bytes());
   EXPECT_EQ(::pread(writer.fd(), bytes.data(), bytes.size(), 0),
             static_cast<ssize_t>(bytes.size()));
   edit(bytes);
   bytes.resize(size);
-  UniqueFd fd(::memfd_create("bad-ring", MFD_CLOEXEC));
+  UniqueFd fd(::memfd_create("bad-ring", MFD_CLOEXEC | MFD_ALLOW_SEALING));
   EXPECT_EQ(::write(fd.get(), bytes.data(), bytes.size()), static_cast<ssize_t>(bytes.size()));
+  if (seal) {
+    EXPECT_EQ(::fcntl(fd.get(), F_ADD_SEALS, F_SEAL_SHRINK | F_SEAL_GROW), 0);
+  }
   return fd;
 }
 
@@ -339,6 +344,11 @@ TEST(SampleRing, BadHeaderIsRefusedNamingTheField) {
       std::string::npos);
   EXPECT_NE(refusal(edited_ring(full - 64, [](auto&) {})).find("file size"), std::string::npos);
   EXPECT_NE(refusal(edited_ring(20, [](auto&) {})).find("file size"), std::string::npos);
+  // Intact, but it could shrink under the reader's mapping (SIGBUS): refused.
+  EXPECT_NE(refusal(edited_ring(
+                        full, [](auto&) {}, false))
+                .find("F_SEAL_SHRINK"),
+            std::string::npos);
 }
 
 }  // namespace
