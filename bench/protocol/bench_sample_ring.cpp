@@ -1,7 +1,10 @@
 // The shared-memory sample ring (lib/protocol/sample_ring.hpp).
 //   BM_Publish/R            one publish (seqlock write + FUTEX_WAKE) with R reader threads
 //                           blocked in next(): the kernel wakes each of them, so R counts.
-//   BM_Delivery1kHz/R       R reader threads, the writer publishing at 1 kHz as the daemon does.
+//   BM_Delivery1kHz/R/P     R reader threads, the writer publishing at 1 kHz as the daemon does.
+//                           P = 0: readers block in next() (FUTEX_WAIT, woken per record);
+//                           P > 0: readers poll, sleeping P ms then draining with next(0ms)
+//                           (no futex: the writer wakes nobody).
 //                           Counters: writer_cpu_pct (the writer thread's CPU time per wall
 //                           time, % of one core), p50_us / p99_us / max_us (publish to reader,
 //                           CLOCK_MONOTONIC), lost (records the readers missed, summed).
@@ -37,18 +40,24 @@ std::int64_t clock_ns(clockid_t clock) {
 // from the record's t_mono_ns to its arrival are kept when `latencies` is set.
 class Readers {
  public:
-  Readers(const SampleRingWriter& writer, int count, bool keep_latencies) {
+  Readers(const SampleRingWriter& writer, int count, bool keep_latencies,
+          std::chrono::milliseconds poll_period = 0ms) {
     latencies_.resize(static_cast<std::size_t>(count));
     lost_.resize(static_cast<std::size_t>(count));
     for (int i = 0; i < count; ++i) {
-      threads_.emplace_back([this, i, keep_latencies, fd = ::dup(writer.fd())] {
+      threads_.emplace_back([this, i, keep_latencies, poll_period, fd = ::dup(writer.fd())] {
         SampleRingReader reader{UniqueFd(fd)};
         auto& mine = latencies_[static_cast<std::size_t>(i)];
         ready_.fetch_add(1);
         while (!stop_.load(std::memory_order_relaxed)) {
-          const auto record = reader.next(50ms);
-          if (record && keep_latencies && record->t_mono_ns > 0)
-            mine.push_back(clock_ns(CLOCK_MONOTONIC) - record->t_mono_ns);
+          if (poll_period > 0ms)
+            std::this_thread::sleep_for(poll_period);
+          // Blocking: one record per wake-up. Polling: all there is, then sleep again.
+          for (auto record = reader.next(poll_period > 0ms ? 0ms : 50ms); record;
+               record = poll_period > 0ms ? reader.next(0ms) : std::nullopt) {
+            if (keep_latencies && record->t_mono_ns > 0)
+              mine.push_back(clock_ns(CLOCK_MONOTONIC) - record->t_mono_ns);
+          }
         }
         lost_[static_cast<std::size_t>(i)] = reader.lost();
       });
@@ -104,7 +113,8 @@ void BM_Delivery1kHz(benchmark::State& state) {
   constexpr int kRecords = 3000;  // 3 s at 1 kHz
   for (auto _ : state) {
     SampleRingWriter writer(4096);
-    Readers readers(writer, static_cast<int>(state.range(0)), true);
+    Readers readers(writer, static_cast<int>(state.range(0)), true,
+                    std::chrono::milliseconds(state.range(1)));
     const std::int64_t wall_start = clock_ns(CLOCK_MONOTONIC);
     const std::int64_t cpu_start = clock_ns(CLOCK_THREAD_CPUTIME_ID);
     timespec next{};
@@ -141,8 +151,9 @@ void BM_Delivery1kHz(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Delivery1kHz)
-    ->Arg(1)
-    ->Arg(64)
+    ->Args({1, 0})
+    ->Args({64, 0})
+    ->Args({64, 5})
     ->Iterations(1)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
