@@ -6,8 +6,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <Eigen/Dense>
-#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -114,26 +112,6 @@ std::string DaemonProcess::log() const {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-double rms_error_mg(const Calibration& solved, const Calibration& truth) {
-  // The true sensor reads p = M_t^-1 a + b_t for a true specific force a (m/s^2).
-  const Eigen::Matrix3d reading_per_mps2 = truth.matrix.inverse();
-  double sum = 0.0;
-  int n = 0;
-  constexpr int kPoints = 500;
-  for (int i = 0; i < kPoints; ++i) {  // Fibonacci sphere
-    const double z = 1.0 - 2.0 * (i + 0.5) / kPoints;
-    const double r = std::sqrt(1.0 - z * z);
-    const double phi = i * M_PI * (3.0 - std::sqrt(5.0));
-    const Eigen::Vector3d a =
-        truth.gravity_mps2 * Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), z);
-    const Eigen::Vector3d p = reading_per_mps2 * a + truth.bias;
-    const Eigen::Vector3d err = solved.apply(p) - a;
-    sum += err.squaredNorm() / 3.0;
-    ++n;
-  }
-  return std::sqrt(sum / n) / truth.gravity_mps2 * 1000.0;
 }
 
 }  // namespace accelcal::test

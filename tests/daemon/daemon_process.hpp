@@ -62,8 +62,4 @@ std::optional<T> wait_for(protocol::Connection& c, std::chrono::milliseconds tim
   return std::nullopt;
 }
 
-// RMS error (mg) of `solved` correcting the sensor whose exact correction is `truth`, over
-// many directions: what a calibration achieves, measured against the simulator's truth.
-double rms_error_mg(const Calibration& solved, const Calibration& truth);
-
 }  // namespace accelcal::test

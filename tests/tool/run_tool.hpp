@@ -2,13 +2,10 @@
 // and captures its exit code, stdout and stderr (tests/common does the work).
 #pragma once
 
-#include <Eigen/LU>
-#include <cmath>
 #include <string>
 #include <vector>
 
-#include "accelcal/calibration.hpp"
-#include "calib/next_best.hpp"
+#include "common/achieved_error.hpp"
 #include "common/files.hpp"
 #include "common/run_program.hpp"
 #include "common/temp_dir.hpp"
@@ -35,16 +32,6 @@ class Scratch : public test::TempDir {
   }
 };
 
-// RMS over the sphere of |a_est - a_true| in mg (see `accelcal solve --truth`).
-inline double error_over_sphere_mg(const Calibration& est, const Calibration& truth) {
-  const Eigen::Matrix3d inv = truth.matrix.inverse();
-  const auto dirs = calib::fibonacci_sphere(1000);
-  double sum_sq = 0.0;
-  for (const Eigen::Vector3d& u : dirs) {
-    const Eigen::Vector3d a = truth.gravity_mps2 * u;
-    sum_sq += (est.apply(inv * a + truth.bias) - a).squaredNorm();
-  }
-  return 1000.0 * std::sqrt(sum_sq / static_cast<double>(dirs.size())) / truth.gravity_mps2;
-}
+using test::achieved_error_mg;
 
 }  // namespace accelcal::tool::testing
