@@ -112,7 +112,9 @@ int watch_ring(const Common& c, Connection& connection, bool raw, std::uint64_t 
   cmd.watch.shm = true;
   connection.send(cmd);
   if (!reply<protocol::Watch>(connection, c).shm)
-    throw Error("accelcald", "offers no shared-memory ring (protocol 1.0): watch without --shm");
+    throw Error("accelcald",
+                "did not grant shm (a protocol 1.0 daemon, or it could not make the "
+                "ring: see its log); watch without --shm");
   const auto offered = reply<protocol::SampleRing>(connection, c);
   auto fd = connection.take_received_fd();
   if (!fd)
