@@ -208,8 +208,9 @@ SampleRingReader::SampleRingReader(UniqueFd fd) {
     map_ = nullptr;
     throw;
   }
-  const std::uint64_t published = header_of(map_).published.load(std::memory_order_acquire);
-  next_ = published == 0 ? 0 : published - 1;
+  // The next record written is the first this reader gets: none from before it came (the
+  // newest one may be old if the writer paused), as a socket WATCH starts with the next sample.
+  next_ = header_of(map_).published.load(std::memory_order_acquire);
 }
 
 SampleRingReader::SampleRingReader(SampleRingReader&& other) noexcept

@@ -110,8 +110,8 @@ class SampleRingReader {
   ~SampleRingReader();
 
   // The next record in order, waiting at most `timeout` (FUTEX_WAIT on the header's futex word);
-  // nullopt on timeout. A new reader starts at the newest record already published (so the
-  // first call returns at once when the ring is not empty) and does not replay the backlog. If
+  // nullopt on timeout. A new reader starts with the first record published after it was made
+  // (it does not replay the backlog, nor return a newest record that may be stale). If
   // the writer lapped the reader, it resumes at the oldest record still in the ring and adds the
   // records it skipped to lost(). Never returns a torn record.
   std::optional<BinarySample> next(std::chrono::milliseconds timeout);

@@ -196,15 +196,17 @@ TEST(SampleRing, LappedReaderSkipsToTheOldestRecordAndCountsTheLossExactly) {
   EXPECT_EQ(reader.lost(), kRecords - kCapacity);
 }
 
-TEST(SampleRing, NewReaderStartsAtTheNewestRecordNotTheBacklog) {
+TEST(SampleRing, NewReaderStartsWithTheNextRecordNotTheBacklog) {
   SampleRingWriter writer(32);
   for (std::uint64_t n = 0; n < 20; ++n)
     writer.publish(make_record(n));
   SampleRingReader reader(reader_fd(writer));
+  EXPECT_EQ(reader.position(), 20u);
+  EXPECT_FALSE(reader.next(0ms)) << "nothing from before the reader came";
+  writer.publish(make_record(20));
   const auto first = reader.next(0ms);
   ASSERT_TRUE(first);
-  EXPECT_EQ(first->seq, 19u);
-  EXPECT_FALSE(reader.next(0ms));
+  EXPECT_EQ(first->seq, 20u);
   EXPECT_EQ(reader.lost(), 0u);
 }
 

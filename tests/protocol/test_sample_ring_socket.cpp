@@ -84,10 +84,6 @@ TEST(SampleRingHandOver, MemfdSentWithTheSampleRingLineArrivesAtTheConnection) {
   const UniqueFd daemon_end(pair[0]);
   Connection client = Connection::adopt(UniqueFd(pair[1]), "test socketpair");
   SampleRingWriter writer(64);
-  BinarySample record;
-  record.seq = 7;
-  record.acc_mps2 = {0.5f, -1.5f, 9.75f};
-  writer.publish(record);
   const std::string greeting = encode(Version{"test", kProtocolMajor, kProtocolMinor});
   ASSERT_EQ(::send(daemon_end.get(), greeting.data(), greeting.size(), 0),
             static_cast<ssize_t>(greeting.size()));
@@ -114,6 +110,10 @@ TEST(SampleRingHandOver, MemfdSentWithTheSampleRingLineArrivesAtTheConnection) {
   EXPECT_TRUE(::fcntl(fd->get(), F_GETFD) & FD_CLOEXEC);
 
   SampleRingReader reader(std::move(*fd));
+  BinarySample record;
+  record.seq = 7;
+  record.acc_mps2 = {0.5f, -1.5f, 9.75f};
+  writer.publish(record);
   const auto got = reader.next(1s);
   ASSERT_TRUE(got);
   EXPECT_EQ(got->seq, 7u);
