@@ -106,12 +106,18 @@ void SocketBatchSender::send_all(std::span<SocketWrite> writes) {
   while (!writes.empty()) {
     const std::size_t count = std::min<std::size_t>(writes.size(), Ring::kEntries);
     for (std::size_t i = 0; i < count; ++i) {
-      msghdr& header = ring_->headers[i];
-      header = msghdr{};
-      header.msg_iov = const_cast<iovec*>(writes[i].iov.data());
-      header.msg_iovlen = writes[i].iov.size();
       io_uring_sqe* sqe = io_uring_get_sqe(&ring);
-      io_uring_prep_sendmsg(sqe, writes[i].fd, &header, kSendFlags);
+      if (writes[i].iov.size() == 1) {
+        // The usual case (one sample): a plain send spares the kernel copying a msghdr.
+        io_uring_prep_send(sqe, writes[i].fd, writes[i].iov[0].iov_base, writes[i].iov[0].iov_len,
+                           kSendFlags);
+      } else {
+        msghdr& header = ring_->headers[i];
+        header = msghdr{};
+        header.msg_iov = const_cast<iovec*>(writes[i].iov.data());
+        header.msg_iovlen = writes[i].iov.size();
+        io_uring_prep_sendmsg(sqe, writes[i].fd, &header, kSendFlags);
+      }
       io_uring_sqe_set_data64(sqe, i);
       writes[i].result = -EINPROGRESS;
     }
