@@ -25,15 +25,34 @@ TimerFd::TimerFd() : fd_(::timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CL
 }
 
 void TimerFd::arm(std::chrono::nanoseconds first, std::chrono::nanoseconds period) {
+  grid_next_ns_ = -1;
   itimerspec spec{to_timespec(period), to_timespec(first)};
   if (::timerfd_settime(fd_.get(), 0, &spec, nullptr) != 0)
     throw SystemError("timerfd", "cannot arm timer", errno);
 }
 
 void TimerFd::arm_at(std::int64_t at_ns) {
+  grid_next_ns_ = -1;
   itimerspec spec{{0, 0}, to_timespec(std::chrono::nanoseconds(std::max<std::int64_t>(at_ns, 1)))};
   if (::timerfd_settime(fd_.get(), TFD_TIMER_ABSTIME, &spec, nullptr) != 0)
     throw SystemError("timerfd", "cannot arm timer", errno);
+}
+
+void TimerFd::arm_on_grid(std::int64_t at_ns, std::int64_t period_ns) {
+  if (period_ns <= 0) {
+    arm_at(at_ns);
+    return;
+  }
+  if (period_ns == grid_period_ns_ && at_ns == grid_next_ns_) {
+    grid_next_ns_ += period_ns;  // the kernel fires then anyway
+    return;
+  }
+  itimerspec spec{to_timespec(std::chrono::nanoseconds(period_ns)),
+                  to_timespec(std::chrono::nanoseconds(std::max<std::int64_t>(at_ns, 1)))};
+  if (::timerfd_settime(fd_.get(), TFD_TIMER_ABSTIME, &spec, nullptr) != 0)
+    throw SystemError("timerfd", "cannot arm timer", errno);
+  grid_period_ns_ = period_ns;
+  grid_next_ns_ = at_ns + period_ns;
 }
 
 std::uint64_t TimerFd::consume() {

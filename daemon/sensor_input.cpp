@@ -116,9 +116,17 @@ void SensorInput::poll() {
 
 void SensorInput::schedule() {
   std::int64_t next = driver_->next_poll_ns();
-  if (external_trigger_ && driver_->streaming())
+  if (external_trigger_ && driver_->streaming()) {
     next += kSafetyPollNs;
-  timer_.arm_at(sim_ ? sim_->to_monotonic(next) : next);
+    timer_.arm_at(sim_ ? sim_->to_monotonic(next) : next);
+    return;
+  }
+  // While streaming the driver polls on a fixed grid: a periodic timer then needs no re-arming.
+  // (In other states, or when the grid restarts, the next time is off the grid and re-arms.)
+  const std::int64_t at = sim_ ? sim_->to_monotonic(next) : next;
+  const std::int64_t period = sim_ ? sim_->to_monotonic(next + driver_->poll_interval_ns()) - at
+                                   : driver_->poll_interval_ns();
+  timer_.arm_on_grid(at, driver_->streaming() ? period : 0);
 }
 
 void SensorInput::set_health(SensorHealth h, const std::string& message) {
