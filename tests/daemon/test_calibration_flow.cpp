@@ -10,7 +10,7 @@
 #include <set>
 #include <vector>
 
-#include "common/achieved_error.hpp"
+#include "calib/error_metric.hpp"
 #include "daemon_process.hpp"
 #include "io/calibration_file.hpp"
 #include "io/calibration_json.hpp"
@@ -90,8 +90,9 @@ TEST(DaemonCalibration, WholeSessionByCommandsFindsTheTrueError) {
   ASSERT_TRUE(result->accepted) << result->reason;
   const Calibration solved = io::calibration_from_json(result->calibration, "CAL_RESULT");
   const double predicted = solved.quality.predicted_rms_error_mg;
-  const double achieved = achieved_error_mg(solved, session.truth);
-  const double uncorrected = achieved_error_mg(Calibration::nominal(InputUnits::kG), session.truth);
+  const double achieved = calib::achieved_rms_error_mg(solved, session.truth);
+  const double uncorrected =
+      calib::achieved_rms_error_mg(Calibration::nominal(InputUnits::kG), session.truth);
   EXPECT_LT(achieved, uncorrected / 5.0);
   // The prediction is a 1-sigma RMS figure: the achieved error stays within a few of it.
   EXPECT_LT(achieved, 3.0 * predicted + 0.5) << "predicted " << predicted;

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "accelcal/orientation.hpp"
+#include "calib/error_metric.hpp"
 #include "calib/model_params.hpp"
-#include "calib/next_best.hpp"
 #include "calib/priors.hpp"
 
 namespace accelcal::calib::test {
@@ -106,14 +106,18 @@ inline Eigen::MatrixXd fisher_information(const Truth& t, const std::vector<Eige
   return f;
 }
 
-// Mean squared error (g^2) over the sphere of a calibration (M in m/s^2 per g-unit, b in g).
+// Mean squared error (g^2) over the sphere of a calibration (M in m/s^2 per g-unit, b in g):
+// the square of calib::achieved_rms_error_mg, the measure the solver's prediction also uses.
 inline double sphere_mse(const Truth& t, const Eigen::Matrix3d& m, const Eigen::Vector3d& b,
                          double gravity_mps2) {
-  static const std::vector<Eigen::Vector3d> grid = fibonacci_sphere(600);
-  double ss = 0.0;
-  for (const auto& u : grid)
-    ss += (m * (t.reading(u) - b) / gravity_mps2 - u).squaredNorm();
-  return ss / static_cast<double>(grid.size());
+  Calibration truth = Calibration::nominal(InputUnits::kG, gravity_mps2);
+  truth.matrix = gravity_mps2 * t.n;
+  truth.bias = t.b;
+  Calibration solved = truth;
+  solved.matrix = m;
+  solved.bias = b;
+  const double rms_g = achieved_rms_error_mg(solved, truth) / 1000.0;
+  return rms_g * rms_g;
 }
 
 }  // namespace accelcal::calib::test

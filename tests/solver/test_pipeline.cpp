@@ -5,25 +5,13 @@
 
 #include <Eigen/Dense>
 
-#include "calib/next_best.hpp"
+#include "calib/error_metric.hpp"
 #include "calib/solver.hpp"
 #include "calib/static_detector.hpp"
 #include "sim/simulated_accelerometer.hpp"
 
 namespace accelcal::calib {
 namespace {
-
-double achieved_rms_mg(const Calibration& est, const Calibration& truth) {
-  const Eigen::Matrix3d truth_inv = truth.matrix.inverse();
-  double ss = 0.0;
-  const auto grid = fibonacci_sphere(500);
-  for (const auto& u : grid) {
-    const Eigen::Vector3d a = truth.gravity_mps2 * u;
-    const Eigen::Vector3d p = truth_inv * a + truth.bias;
-    ss += (est.apply(p) - a).squaredNorm();
-  }
-  return 1000.0 * std::sqrt(ss / static_cast<double>(grid.size())) / truth.gravity_mps2;
-}
 
 TEST(Pipeline, SimulatedSessionMeetsItsPrediction) {
   double achieved_ss = 0.0, predicted_ss = 0.0;
@@ -53,7 +41,7 @@ TEST(Pipeline, SimulatedSessionMeetsItsPrediction) {
 
     const SolveResult r = solve(holds);
     ASSERT_TRUE(r.accepted) << r.reason;
-    const double achieved = achieved_rms_mg(r.calibration, acc.truth());
+    const double achieved = achieved_rms_error_mg(r.calibration, acc.truth());
     const double predicted = r.calibration.quality.predicted_rms_error_mg;
     std::printf("seed %llu: %zu holds, achieved %.3f mg, predicted %.3f mg\n",
                 static_cast<unsigned long long>(seed), holds.size(), achieved, predicted);

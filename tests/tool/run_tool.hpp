@@ -5,7 +5,6 @@
 #include <string>
 #include <vector>
 
-#include "common/achieved_error.hpp"
 #include "common/files.hpp"
 #include "common/run_program.hpp"
 #include "common/temp_dir.hpp"
@@ -31,7 +30,5 @@ class Scratch : public test::TempDir {
     return test::run_program(argv, options);
   }
 };
-
-using test::achieved_error_mg;
 
 }  // namespace accelcal::tool::testing

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "accelcal/gravity.hpp"
+#include "calib/error_metric.hpp"
 #include "io/calibration_file.hpp"
 #include "io/calibration_json.hpp"
 #include "run_tool.hpp"
@@ -33,7 +34,7 @@ Recovery simulate_and_solve(const Scratch& s, std::vector<std::string> simulate_
   Recovery r;
   r.truth = io::load_calibration(s / "truth.json");
   r.cal = io::parse_calibration(solved.out, "solve stdout");
-  r.achieved_mg = achieved_error_mg(r.cal, r.truth);
+  r.achieved_mg = calib::achieved_rms_error_mg(r.cal, r.truth);
   r.predicted_mg = r.cal.quality.predicted_rms_error_mg;
   return r;
 }
@@ -45,7 +46,7 @@ TEST(ToolSolve, RecoversRandomTrueErrorsFromTwentyPoses) {
     // The true error is up to ~100 mg; after calibration it is near the noise bound.
     EXPECT_LT(r.achieved_mg, 1.5) << "seed " << seed;
     EXPECT_LT(r.achieved_mg, 3.0 * r.predicted_mg) << "seed " << seed;
-    EXPECT_GT(achieved_error_mg(Calibration::nominal(InputUnits::kG), r.truth), 10.0);
+    EXPECT_GT(calib::achieved_rms_error_mg(Calibration::nominal(InputUnits::kG), r.truth), 10.0);
     // One orientation per pose (consecutive poses are >= 30 deg apart); the solver counts as
     // "distinct" only those >= its own angle apart, which random poses may not all be.
     EXPECT_EQ(r.cal.orientations.size(), 20u) << "seed " << seed;

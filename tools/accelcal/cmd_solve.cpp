@@ -1,13 +1,12 @@
 // accelcal solve: samples in, calibration JSON out (stdout), human summary on stderr.
 #include <fmt/format.h>
 
-#include <Eigen/LU>
 #include <cmath>
 #include <iostream>
 #include <optional>
 
 #include "accelcal/gravity.hpp"
-#include "calib/next_best.hpp"
+#include "calib/error_metric.hpp"
 #include "calib/solver.hpp"
 #include "cmd_pipeline.hpp"
 #include "command.hpp"
@@ -33,20 +32,6 @@ struct SolveArgs {
   bool emit_rejected = false;
   std::string truth;  // a true calibration (accelcal simulate --truth-out) to compare with
 };
-
-// RMS over the sphere of |a_est - a_true| in mg: for each direction u, the reading a perfect
-// correction maps to g u is p = M_true^-1 g u + b_true; the estimate maps it to M (p - b).
-double achieved_error_mg(const Calibration& est, const Calibration& truth) {
-  const Eigen::Matrix3d inv = truth.matrix.inverse();
-  const auto directions = calib::fibonacci_sphere(2000);
-  double sum_sq = 0.0;
-  for (const Eigen::Vector3d& u : directions) {
-    const Eigen::Vector3d a = truth.gravity_mps2 * u;
-    const Eigen::Vector3d p = inv * a + truth.bias;
-    sum_sq += (est.apply(p) - a).squaredNorm();
-  }
-  return 1000.0 * std::sqrt(sum_sq / static_cast<double>(directions.size())) / truth.gravity_mps2;
-}
 
 double local_gravity(const SolveArgs& a) {
   if (a.gravity) {
@@ -144,7 +129,7 @@ int run_solve(const SolveArgs& a) {
     std::cerr << fmt::format(
         "achieved error against {}: {:.3f} mg rms over the sphere "
         "(predicted {:.3f} mg)\n",
-        a.truth, achieved_error_mg(cal, truth), cal.quality.predicted_rms_error_mg);
+        a.truth, calib::achieved_rms_error_mg(cal, truth), cal.quality.predicted_rms_error_mg);
   }
   if (!r.accepted && !a.emit_rejected) {
     std::cerr << "accelcal: " << in.file.source << ": no acceptable calibration: " << r.reason

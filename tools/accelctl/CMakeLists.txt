@@ -1,6 +1,6 @@
-# accelctl: the command-line client of accelcald (links only lib/protocol and lib/io, never the
-# daemon's folder).
+# accelctl: the command-line client of accelcald (links lib/protocol, lib/io and, for the one
+# achieved-error measure of `show --truth`, lib/calib; never the daemon's folder).
 add_executable(accelctl main.cpp commands.cpp calibrate.cpp format.cpp)
-target_link_libraries(accelctl PRIVATE accelcal::protocol accelcal::io CLI11::CLI11 fmt::fmt
-                      accelcal_warnings)
+target_link_libraries(accelctl PRIVATE accelcal::protocol accelcal::io accelcal::calib
+                      CLI11::CLI11 fmt::fmt accelcal_warnings)
 install(TARGETS accelctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

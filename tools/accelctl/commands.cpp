@@ -12,6 +12,7 @@
 #include <span>
 
 #include "accelcal/error.hpp"
+#include "calib/error_metric.hpp"
 #include "format.hpp"
 #include "io/calibration_file.hpp"
 #include "io/calibration_json.hpp"
@@ -214,8 +215,9 @@ int cmd_show(const Common& c, const std::string& truth_file) {
     std::cout << fmt::format(
         "vs truth:   achieved RMS error {:.3f} mg over all directions (predicted {:.3f} mg; "
         "uncorrected {:.1f} mg)\n",
-        rms_error_mg(stored, truth), stored.quality.predicted_rms_error_mg,
-        rms_error_mg(Calibration::nominal(InputUnits::kG, truth.gravity_mps2), truth));
+        calib::achieved_rms_error_mg(stored, truth), stored.quality.predicted_rms_error_mg,
+        calib::achieved_rms_error_mg(Calibration::nominal(InputUnits::kG, truth.gravity_mps2),
+                                     truth));
   }
   return kExitOk;
 }

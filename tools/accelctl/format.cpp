@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -46,22 +45,6 @@ std::string progress_bar(double fraction, int width) {
   const int filled = std::clamp(static_cast<int>(std::lround(fraction * width)), 0, width);
   return "[" + std::string(static_cast<std::size_t>(filled), '#') +
          std::string(static_cast<std::size_t>(width - filled), '.') + "]";
-}
-
-double rms_error_mg(const Calibration& solved, const Calibration& truth) {
-  // The true sensor reads p = M_t^-1 a + b_t for a true specific force a.
-  const Eigen::Matrix3d reading_per_mps2 = truth.matrix.inverse();
-  constexpr int kPoints = 1000;
-  double sum = 0.0;
-  for (int i = 0; i < kPoints; ++i) {
-    const double z = 1.0 - 2.0 * (i + 0.5) / kPoints;
-    const double r = std::sqrt(1.0 - z * z);
-    const double phi = i * M_PI * (3.0 - std::sqrt(5.0));
-    const Eigen::Vector3d a =
-        truth.gravity_mps2 * Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), z);
-    sum += (solved.apply(reading_per_mps2 * a + truth.bias) - a).squaredNorm() / 3.0;
-  }
-  return std::sqrt(sum / kPoints) / truth.gravity_mps2 * 1000.0;
 }
 
 double angle_deg(const protocol::Vector3& a, const protocol::Vector3& b) {

@@ -14,9 +14,6 @@ std::string format_sample(const protocol::Sample& s);
 std::string format_progress(const protocol::CalProgress& p);
 // The stored calibration as a short report (matrix, bias, quality, when and from what).
 std::string format_calibration(const nlohmann::json& calibration);
-// RMS error (mg, per axis, over a Fibonacci grid of directions) of `solved` correcting the
-// sensor whose exact correction is `truth`.
-double rms_error_mg(const Calibration& solved, const Calibration& truth);
 // A bar of `width` cells filled to `fraction` (0..1): "[#####.....]".
 std::string progress_bar(double fraction, int width);
 // Angle in degrees between two directions (NaN if either is zero).
