@@ -49,7 +49,12 @@ def main():
     parser.add_argument("--count", type=int, default=10, help="samples to print")
     parser.add_argument("--status", action="store_true", help="print STATUS and exit")
     args = parser.parse_args()
-    client = Client(args.socket)
+    try:
+        client = Client(args.socket)
+    except OSError as e:
+        print(f"accelcal_client: cannot connect to {args.socket}: {e.strerror or e}",
+              file=sys.stderr)
+        return 1
     if args.status:
         client.send("?STATUS;")
         print(json.dumps(client.wait_for("STATUS"), indent=2))
