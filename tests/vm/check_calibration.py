@@ -3,9 +3,10 @@
 
 Usage: check_calibration.py CAL_RESULT.json TRUTH.json [--range-g 2] [--factor 2.5]
 
-For 500 directions spread over the sphere it builds the reading the simulated sensor gives at
+For 2000 directions spread over the sphere it builds the reading the simulated sensor gives at
 rest (the truth inverted: p = M_t^-1 (g u) + b_t), corrects it with the daemon's calibration and
-measures the error against g u. Passes when the RMS error is within `factor` times the
+measures the error against g u: the RMS of the error vector's length, the measure (and the
+Fibonacci points) of lib/calib/error_metric.hpp and of the predicted error. Passes when the RMS error is within `factor` times the
 predicted RMS error the calibration reports (plus 0.5 mg for rounding), and prints both.
 Standard library only: it runs in the test VM's chroot with the host's python3.
 """
@@ -57,11 +58,11 @@ def main():
         raise SystemExit("the feeder's truth must be in g")
     mt_inv = inverse3(truth["matrix"])
     scale = units_per_g(cal, range_g)
-    n = 500
+    n = 2000
     total = 0.0
     worst = 0.0
     for k in range(n):
-        # Fibonacci sphere
+        # Fibonacci sphere, as calib::fibonacci_sphere
         z = 1 - 2 * (k + 0.5) / n
         r = math.sqrt(1 - z * z)
         phi = k * math.pi * (3 - math.sqrt(5))
