@@ -1,12 +1,12 @@
 // TimerFd::arm_on_grid on a real timerfd: it keeps firing on its grid without being re-armed,
 // and a time off the grid replaces the schedule.
 #include <gtest/gtest.h>
-#include <time.h>
 
 #include <chrono>
 #include <thread>
 
 #include "daemon/loop_sources.hpp"
+#include "sensor/clock.hpp"
 
 namespace accelcal::daemon {
 namespace {
@@ -14,9 +14,7 @@ namespace {
 using namespace std::chrono_literals;
 
 std::int64_t now_ns() {
-  timespec ts{};
-  ::clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+  return sensor::monotonic_now_ns();
 }
 
 TEST(TimerGrid, KeepsFiringOnItsGridWithoutReArming) {
