@@ -6,7 +6,8 @@
 //   lost     samples the reading clients did not get (sequence gaps)
 // Arguments: clients, stalled clients (WATCH and never read), io_uring ([socket] io_uring).
 // BM_RingFanout: the same with every client reading the shared-memory sample ring
-// (?WATCH={"shm":true}), one thread per client as separate programs would.
+// (?WATCH={"shm":true}), one thread per client as separate programs would; `paced` readers use
+// next_paced() (sleep to the daemon's cadence) instead of next() (FUTEX_WAIT).
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -210,6 +211,7 @@ struct Percentiles {
 void BM_RingFanout(benchmark::State& state) {
   const int clients = static_cast<int>(state.range(0));
   const int stalled = static_cast<int>(state.range(1));
+  const bool paced = state.range(2) != 0;  // next_paced(): no FUTEX_WAIT for the daemon to end
   Daemon daemon;
   std::vector<accelcal::protocol::Connection> connections;
   std::vector<accelcal::protocol::SampleRingReader> rings;
@@ -236,7 +238,7 @@ void BM_RingFanout(benchmark::State& state) {
         mine.reserve(20000);
         std::optional<std::uint64_t> last;
         while (!stop.load(std::memory_order_relaxed)) {
-          const auto record = ring.next(100ms);
+          const auto record = paced ? ring.next_paced(100ms) : ring.next(100ms);
           if (!record)
             continue;
           const std::int64_t now = mono_ns();
@@ -279,9 +281,11 @@ void BM_RingFanout(benchmark::State& state) {
 }
 
 BENCHMARK(BM_RingFanout)
-    ->ArgNames({"clients", "stalled"})
-    ->Args({64, 0})
-    ->Args({64, 1})
+    ->ArgNames({"clients", "stalled", "paced"})
+    ->Args({64, 0, 0})
+    ->Args({64, 1, 0})
+    ->Args({64, 0, 1})
+    ->Args({64, 1, 1})
     ->Iterations(1)
     ->Unit(benchmark::kSecond)
     ->UseRealTime();

@@ -56,6 +56,12 @@ void futex_wake_all(const std::atomic<std::uint32_t>& word) noexcept {
 // Sleeps while the word still equals `expected`, at most `timeout`. Early returns (EAGAIN,
 // EINTR) are fine: the caller re-checks. FUTEX_WAIT only reads the word, so it works on a
 // read-only mapping.
+std::int64_t monotonic_ns() noexcept {
+  timespec now{};
+  ::clock_gettime(CLOCK_MONOTONIC, &now);
+  return static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
+}
+
 void futex_wait(const std::atomic<std::uint32_t>& word, std::uint32_t expected,
                 std::chrono::nanoseconds timeout) noexcept {
   const auto ns = timeout.count();
@@ -160,6 +166,7 @@ void SampleRingWriter::publish(const BinarySample& record) noexcept {
   slot.sequence.store(2 * n + 2, std::memory_order_release);
   published_ = n + 1;
   Header& header = header_of(map_);
+  header.published_at_ns.store(monotonic_ns(), std::memory_order_relaxed);  // vDSO: no syscall
   header.published.store(published_, std::memory_order_release);
   header.futex_word.store(static_cast<std::uint32_t>(published_), std::memory_order_release);
   futex_wake_all(header.futex_word);
@@ -218,7 +225,9 @@ SampleRingReader::SampleRingReader(SampleRingReader&& other) noexcept
       map_size_(other.map_size_),
       capacity_(other.capacity_),
       next_(other.next_),
-      lost_(other.lost_) {}
+      lost_(other.lost_),
+      last_publish_ns_(other.last_publish_ns_),
+      cadence_ns_(other.cadence_ns_) {}
 
 SampleRingReader& SampleRingReader::operator=(SampleRingReader&& other) noexcept {
   if (this != &other) {
@@ -229,6 +238,8 @@ SampleRingReader& SampleRingReader::operator=(SampleRingReader&& other) noexcept
     capacity_ = other.capacity_;
     next_ = other.next_;
     lost_ = other.lost_;
+    last_publish_ns_ = other.last_publish_ns_;
+    cadence_ns_ = other.cadence_ns_;
   }
   return *this;
 }
@@ -254,6 +265,27 @@ std::optional<BinarySample> SampleRingReader::try_read(std::uint64_t n) const no
   return std::bit_cast<BinarySample>(words);
 }
 
+std::optional<BinarySample> SampleRingReader::take(std::uint64_t published) noexcept {
+  if (published > next_) {
+    // Records before published - capacity are certainly overwritten; skip them unread.
+    const std::uint64_t oldest = published > capacity_ ? published - capacity_ : 0;
+    if (next_ < oldest) {
+      lost_ += oldest - next_;
+      next_ = oldest;
+    }
+    if (auto record = try_read(next_)) {
+      ++next_;
+      return record;
+    }
+    // Overwritten while we looked (the writer is a lap ahead): count it and go on; the caller
+    // reloads `published` and skips to the new oldest record.
+    lost_ += 1;
+    ++next_;
+    return std::nullopt;
+  }
+  return std::nullopt;
+}
+
 std::optional<BinarySample> SampleRingReader::next(std::chrono::milliseconds timeout) {
   const Header& header = header_of(map_);
   const auto deadline = std::chrono::steady_clock::now() + timeout;
@@ -263,26 +295,63 @@ std::optional<BinarySample> SampleRingReader::next(std::chrono::milliseconds tim
     const std::uint32_t word = header.futex_word.load(std::memory_order_acquire);
     const std::uint64_t published = header.published.load(std::memory_order_acquire);
     if (published > next_) {
-      // Records before published - capacity are certainly overwritten; skip them unread.
-      const std::uint64_t oldest = published > capacity_ ? published - capacity_ : 0;
-      if (next_ < oldest) {
-        lost_ += oldest - next_;
-        next_ = oldest;
-      }
-      if (auto record = try_read(next_)) {
-        ++next_;
+      if (auto record = take(published))
         return record;
-      }
-      // Overwritten while we looked (the writer is a lap ahead): the counter has moved on, so
-      // the next turn skips to the new oldest record.
-      lost_ += 1;
-      ++next_;
       continue;
     }
     const auto now = std::chrono::steady_clock::now();
     if (now >= deadline)
       return std::nullopt;
     futex_wait(header.futex_word, word, deadline - now);
+  }
+}
+
+void SampleRingReader::observe_publish(std::int64_t at_ns) noexcept {
+  if (at_ns == last_publish_ns_)
+    return;
+  const std::int64_t interval = at_ns - last_publish_ns_;
+  const bool first = last_publish_ns_ == 0;
+  last_publish_ns_ = at_ns;
+  // Publishes of one batch (a FIFO read of several samples) are microseconds apart: not the
+  // cadence. A reader that slept through a publish sees twice the period: not either.
+  constexpr std::int64_t kShortestCadenceNs = 100'000;
+  if (first || interval < kShortestCadenceNs)
+    return;
+  if (cadence_ns_ == 0 || interval < cadence_ns_ * 3 / 2)
+    cadence_ns_ = cadence_ns_ == 0 ? interval : (7 * cadence_ns_ + interval) / 8;
+}
+
+std::optional<BinarySample> SampleRingReader::next_paced(std::chrono::milliseconds timeout,
+                                                         std::chrono::microseconds slack) {
+  using std::chrono::nanoseconds;
+  const Header& header = header_of(map_);
+  const std::int64_t deadline_ns = monotonic_ns() + nanoseconds(timeout).count();
+  const std::int64_t slack_ns = nanoseconds(slack).count();
+  for (;;) {
+    const std::uint32_t word = header.futex_word.load(std::memory_order_acquire);
+    const std::uint64_t published = header.published.load(std::memory_order_acquire);
+    observe_publish(header.published_at_ns.load(std::memory_order_relaxed));
+    if (published > next_) {
+      if (auto record = take(published))
+        return record;
+      continue;
+    }
+    const std::int64_t now = monotonic_ns();
+    if (now >= deadline_ns)
+      return std::nullopt;
+    const std::int64_t due = last_publish_ns_ + cadence_ns_ + slack_ns;
+    if (cadence_ns_ == 0 || last_publish_ns_ == 0 || now > last_publish_ns_ + 2 * cadence_ns_) {
+      // Cadence not known yet, or the writer is late or stopped: let it wake us.
+      futex_wait(header.futex_word, word, nanoseconds(deadline_ns - now));
+      continue;
+    }
+    // On time: sleep until just after the next publish is due (or a quarter of the slack more,
+    // if it is due already), never past the deadline.
+    const std::int64_t wake = std::min(deadline_ns, due > now ? due : now + slack_ns / 4 + 1);
+    timespec at{};
+    at.tv_sec = static_cast<time_t>(wake / 1'000'000'000);
+    at.tv_nsec = static_cast<long>(wake % 1'000'000'000);
+    ::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &at, nullptr);
   }
 }
 

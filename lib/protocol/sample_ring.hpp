@@ -27,15 +27,17 @@ namespace ring_layout {
 // The mapped file: one Header, then `capacity` Slots. Record number n (0, 1, 2, ... in the order
 // published) lives in slot n % capacity. All fields little-endian (all supported targets are).
 struct Header {
-  std::array<char, 4> magic;              // 0  "ACR1"
-  std::uint32_t version;                  // 4  kSampleRingVersion
-  std::uint32_t header_size;              // 8  offset of slot 0 (64)
-  std::uint32_t slot_size;                // 12 bytes per slot (64)
-  std::uint32_t record_size;              // 16 sizeof(BinarySample) (56)
-  std::uint32_t capacity;                 // 20 slots, a power of two
-  std::atomic<std::uint64_t> published;   // 24 records published so far
-  std::atomic<std::uint32_t> futex_word;  // 32 low 32 bits of `published`; readers FUTEX_WAIT
-  std::array<std::uint32_t, 7> reserved;  // 36 zero
+  std::array<char, 4> magic;                  // 0  "ACR1"
+  std::uint32_t version;                      // 4  kSampleRingVersion
+  std::uint32_t header_size;                  // 8  offset of slot 0 (64)
+  std::uint32_t slot_size;                    // 12 bytes per slot (64)
+  std::uint32_t record_size;                  // 16 sizeof(BinarySample) (56)
+  std::uint32_t capacity;                     // 20 slots, a power of two
+  std::atomic<std::uint64_t> published;       // 24 records published so far
+  std::atomic<std::uint32_t> futex_word;      // 32 low 32 bits of `published`; readers FUTEX_WAIT
+  std::uint32_t reserved0;                    // 36 zero
+  std::atomic<std::int64_t> published_at_ns;  // 40 CLOCK_MONOTONIC of the latest publish (0: none)
+  std::array<std::uint32_t, 4> reserved;      // 48 zero
 };
 
 // A seqlock: `sequence` is 2n+1 while record n is being written, 2n+2 once it is complete. The
@@ -48,11 +50,12 @@ struct Slot {
 };
 
 static_assert(std::atomic<std::uint64_t>::is_always_lock_free &&
+                  std::atomic<std::int64_t>::is_always_lock_free &&
                   std::atomic<std::uint32_t>::is_always_lock_free,
               "the ring is shared between processes: its atomics must not hide a lock");
 static_assert(sizeof(BinarySample) % sizeof(std::uint32_t) == 0);
 static_assert(sizeof(Header) == 64 && offsetof(Header, published) == 24 &&
-                  offsetof(Header, futex_word) == 32,
+                  offsetof(Header, futex_word) == 32 && offsetof(Header, published_at_ns) == 40,
               "documented layout in docs/protocol.md");
 static_assert(sizeof(Slot) == 64 && offsetof(Slot, words) == 8,
               "documented layout in docs/protocol.md");
@@ -116,6 +119,16 @@ class SampleRingReader {
   // records it skipped to lost(). Never returns a torn record.
   std::optional<BinarySample> next(std::chrono::milliseconds timeout);
 
+  // Like next(), but this reader never waits in FUTEX_WAIT while the writer keeps its pace, so
+  // the writer's FUTEX_WAKE has nobody to wake (the kernel wakes every waiter inside it, ~1 us
+  // each): it learns the writer's cadence from the header's publish times, sleeps until `slack`
+  // after the next publish is due and looks then. With any number of paced readers the writer's
+  // cost stays that of one publish; each reader pays `slack` of latency. A writer that is late by
+  // more than two periods (or stopped) is waited for with the futex, as next() does.
+  std::optional<BinarySample> next_paced(
+      std::chrono::milliseconds timeout,
+      std::chrono::microseconds slack = std::chrono::microseconds(100));
+
   std::uint64_t lost() const noexcept { return lost_; }
   // Number of the record the next call to next() returns (records count from 0).
   std::uint64_t position() const noexcept { return next_; }
@@ -124,12 +137,18 @@ class SampleRingReader {
  private:
   // Copies record n if its slot still holds it complete; nullopt if it was overwritten.
   std::optional<BinarySample> try_read(std::uint64_t n) const noexcept;
+  // The next record if one is published (skipping what was overwritten), else nullopt.
+  std::optional<BinarySample> take(std::uint64_t published) noexcept;
+  // Learns the writer's publish cadence from a new `published_at_ns`.
+  void observe_publish(std::int64_t at_ns) noexcept;
 
   const void* map_ = nullptr;
   std::size_t map_size_ = 0;
   std::uint32_t capacity_ = 0;
   std::uint64_t next_ = 0;
   std::uint64_t lost_ = 0;
+  std::int64_t last_publish_ns_ = 0;  // next_paced(): the latest publish time seen
+  std::int64_t cadence_ns_ = 0;       // next_paced(): the writer's publish period (0: not known)
 };
 
 }  // namespace accelcal::protocol
