@@ -442,8 +442,6 @@ void Server::want_writable(Client& client, bool want) {
 }
 
 bool Server::flush(Client& client) {
-  std::vector<iovec>& storage =
-      iov_storage_.empty() ? iov_storage_.emplace_back() : iov_storage_.front();
   while (!client.queue.empty()) {
     if (client.queue.front().passes_fd >= 0) {
       const std::size_t before = client.queue.size();
@@ -453,7 +451,7 @@ bool Server::flush(Client& client) {
         break;  // full
       continue;
     }
-    SocketWrite write{client.fd.get(), gather(client, storage)};
+    SocketWrite write{client.fd.get(), gather(client, flush_iov_)};
     sender_.send_all(std::span(&write, 1));
     if (!account_write(client, write.result))
       return false;
@@ -466,7 +464,6 @@ bool Server::flush(Client& client) {
 
 void Server::flush_pending() {
   while (!pending_.empty()) {
-    ++stats_.send_batches;
     batch_clients_.clear();
     writes_.clear();
     for (const ClientId id : pending_) {
@@ -478,15 +475,7 @@ void Server::flush_pending() {
       if (client.dead || client.writable_wanted || client.queue.empty())
         continue;
       if (client.queue.front().passes_fd >= 0) {
-        // Rare (once per ring watcher): its own sendmsg now, the rest in the next round.
-        if (send_fd_chunk(client) && !client.queue.empty()) {
-          if (client.queue.front().passes_fd >= 0) {
-            want_writable(client, true);
-          } else {
-            client.pending = true;
-            again_.push_back(client.id);
-          }
-        }
+        flush(client);  // rare (SAMPLE_RING, once per ring watcher): its own sendmsg with the fd
         continue;
       }
       if (iov_storage_.size() <= writes_.size())
@@ -494,8 +483,7 @@ void Server::flush_pending() {
       writes_.push_back(SocketWrite{client.fd.get(), gather(client, iov_storage_[writes_.size()])});
       batch_clients_.push_back(&client);
     }
-    pending_.swap(again_);
-    again_.clear();
+    pending_.clear();
     sender_.send_all(writes_);
     for (std::size_t i = 0; i < writes_.size(); ++i) {
       Client& client = *batch_clients_[i];

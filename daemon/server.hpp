@@ -42,7 +42,6 @@ struct ServerStats {
   std::uint64_t dropped_samples = 0;    // over all clients
   std::uint64_t disconnected_slow = 0;  // clients dropped for not reading
   std::uint64_t bad_commands = 0;
-  std::uint64_t send_batches = 0;  // flushes of all pending clients at the end of an event
 };
 
 class Server {
@@ -141,11 +140,11 @@ class Server {
   std::unordered_map<ClientId, std::unique_ptr<Client>> clients_;
   std::vector<ClientId> dead_;
   std::vector<ClientId> pending_;
-  std::vector<ClientId> again_;  // flush_pending(): clients for its next round
   std::optional<protocol::SampleRingWriter> ring_;
   int ring_watchers_ = 0;
   SocketBatchSender sender_;
   std::vector<std::vector<iovec>> iov_storage_;  // per batch entry, reused
+  std::vector<iovec> flush_iov_;                 // flush()'s own: batch entries may be in flight
   std::vector<SocketWrite> writes_;
   std::vector<Client*> batch_clients_;
   ServerStats stats_;
