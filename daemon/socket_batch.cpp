@@ -130,11 +130,12 @@ void SocketBatchSender::send_all(std::span<SocketWrite> writes) {
     } while (submitted == -EINTR);
     ++system_calls_;
     if (submitted < 0) {
-      for (std::size_t i = 0; i < count; ++i)
-        writes[i].result = submitted;
-      send_one_by_one(writes.subspan(0, count));
-      writes = writes.subspan(count);
-      continue;
+      // Nothing reached the kernel; prepared entries must not go out later with stale
+      // buffers, so the ring goes (its queue with it) and this and later batches use sendmsg.
+      fallback_reason_ = "io_uring_submit: " + errno_text(-submitted);
+      ring_.reset();
+      send_one_by_one(writes);
+      return;
     }
     std::size_t done = 0;
     while (done < static_cast<std::size_t>(submitted)) {
