@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -46,6 +47,34 @@ TEST(PythonClient, PrintsStatusAndSamplesNearOneG) {
     ++samples;
   }
   EXPECT_EQ(samples, 7);
+}
+
+TEST(PythonClient, ReadsConsecutiveSamplesFromTheSharedMemoryRing) {
+  if (!std::filesystem::exists(kPython))
+    GTEST_SKIP() << kPython << " is not installed";
+  TempDir dir;
+  DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  const ProgramRun run =
+      run_program({kPython.string(), kClient.string(), "--socket", daemon.socket_path().string(),
+                   "--shm", "--count", "20"},
+                  RunOptions{.stdin_file = {}, .merge_stderr = false, .timeout = 30s});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  std::istringstream lines(run.out);
+  std::string line;
+  std::optional<unsigned long long> last;
+  int samples = 0;
+  while (std::getline(lines, line)) {
+    const unsigned long long seq = std::stoull(line);
+    if (last) {
+      EXPECT_EQ(seq, *last + 1) << "the Python ring reader skipped or repeated: " << line;
+    }
+    last = seq;
+    const double g = std::stod(line.substr(line.find("|a| ") + 4));
+    EXPECT_NEAR(g, 9.80665, 0.15 * 9.80665) << line;
+    ++samples;
+  }
+  EXPECT_EQ(samples, 20);
 }
 
 TEST(PythonClient, SaysWhenNoDaemonListens) {

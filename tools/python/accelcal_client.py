@@ -3,15 +3,25 @@
 
     tools/python/accelcal_client.py --socket /run/accelcald/accelcald.sock --count 10
     tools/python/accelcal_client.py --status
+    tools/python/accelcal_client.py --shm --count 10
 
 Connects to the Unix socket, reads the VERSION greeting, then either asks for ?STATUS; or
-watches and prints SAMPLE objects (corrected acceleration in m/s^2).
+watches and prints SAMPLE objects (corrected acceleration in m/s^2); with --shm it reads the
+samples from the daemon's shared-memory ring instead (layout in docs/protocol.md), polling it.
 """
 import argparse
 import json
 import math
+import mmap
+import os
 import socket
+import struct
 import sys
+import time
+
+RING_HEADER = struct.Struct("<4s5I")  # magic, version, header_size, slot_size, record_size, capacity
+RECORD = struct.Struct("<4sIQq3f3ffI")  # magic, flags, seq, t_mono_ns, acc, raw, temp_c, reserved
+FLAG_CALIBRATED = 1
 
 
 class Client:
@@ -43,11 +53,69 @@ class Client:
                 return obj
 
 
+def print_sample(seq, t_mono, acc, calibrated):
+    ax, ay, az = acc
+    flag = "" if calibrated else "  (uncalibrated)"
+    print(f"{seq:>8} {t_mono:.6f}  {ax:+9.5f} {ay:+9.5f} {az:+9.5f} m/s^2"
+          f"  |a| {math.sqrt(ax * ax + ay * ay + az * az):.5f}{flag}", flush=True)
+
+
+def open_ring(client):
+    """?WATCH with shm: the SAMPLE_RING line brings the ring's memfd (SCM_RIGHTS)."""
+    client.send('?WATCH={"enable":true,"shm":true};')
+    received, ring_fd = b"", None
+    while b'"SAMPLE_RING"' not in received:
+        data, fds, _, _ = socket.recv_fds(client.sock, 65536, 1)
+        if not data:
+            raise ConnectionError("accelcald closed the connection")
+        received += data
+        if fds:
+            ring_fd = fds[0]
+    if ring_fd is None:
+        raise RuntimeError("SAMPLE_RING came without its file descriptor")
+    ring = mmap.mmap(ring_fd, 0, mmap.MAP_SHARED, mmap.PROT_READ)
+    os.close(ring_fd)
+    magic, version, header_size, slot_size, record_size, capacity = RING_HEADER.unpack_from(ring)
+    if (magic, version, record_size) != (b"ACR1", 1, RECORD.size):
+        raise RuntimeError(f"not a version-1 sample ring: {magic!r} version {version}")
+    return ring, header_size, slot_size, capacity
+
+
+def watch_ring(client, count):
+    # Python has no memory fences: the seqlock check below is enough on x86; on ARM use the
+    # C++ reader (lib/protocol/sample_ring.hpp).
+    ring, header_size, slot_size, capacity = open_ring(client)
+
+    def published():
+        return struct.unpack_from("<Q", ring, 24)[0]
+
+    n = published()  # start with the next record written
+    printed = 0
+    while printed < count:
+        if published() <= n:
+            time.sleep(0.0005)
+            continue
+        n = max(n, published() - capacity)  # lapped: skip to the oldest still there
+        offset = header_size + (n % capacity) * slot_size
+        before = struct.unpack_from("<Q", ring, offset)[0]
+        record = RECORD.unpack_from(ring, offset + 8)
+        after = struct.unpack_from("<Q", ring, offset)[0]
+        n += 1
+        if not before == after == 2 * n:  # overwritten while read: skip it
+            continue
+        _, flags, seq, t_mono_ns, ax, ay, az = record[:7]
+        print_sample(seq, t_mono_ns / 1e9, (ax, ay, az), flags & FLAG_CALIBRATED)
+        printed += 1
+    return 0
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--socket", default="/run/accelcald/accelcald.sock")
     parser.add_argument("--count", type=int, default=10, help="samples to print")
     parser.add_argument("--status", action="store_true", help="print STATUS and exit")
+    parser.add_argument("--shm", action="store_true",
+                        help="read samples from the shared-memory ring")
     args = parser.parse_args()
     try:
         client = Client(args.socket)
@@ -59,13 +127,12 @@ def main():
         client.send("?STATUS;")
         print(json.dumps(client.wait_for("STATUS"), indent=2))
         return 0
+    if args.shm:
+        return watch_ring(client, args.count)
     client.send('?WATCH={"enable":true,"raw":false};')
     for _ in range(args.count):
         s = client.wait_for("SAMPLE")
-        ax, ay, az = s["acc"]
-        flag = "" if s["calibrated"] else "  (uncalibrated)"
-        print(f"{s['seq']:>8} {s['t_mono']:.6f}  {ax:+9.5f} {ay:+9.5f} {az:+9.5f} m/s^2"
-              f"  |a| {math.sqrt(ax * ax + ay * ay + az * az):.5f}{flag}")
+        print_sample(s["seq"], s["t_mono"], s["acc"], s["calibrated"])
     return 0
 
 
