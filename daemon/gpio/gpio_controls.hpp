@@ -21,11 +21,11 @@
 #include <string>
 #include <vector>
 
+#include "accelcal/unique_fd.hpp"
 #include "daemon/gpio/button_logic.hpp"
 #include "daemon/gpio/chip_backend.hpp"
 #include "daemon/gpio/gpio_config.hpp"
 #include "daemon/gpio/led_pattern.hpp"
-#include "daemon/gpio/owned_fd.hpp"
 
 namespace accelcal::gpio {
 
@@ -76,8 +76,8 @@ class GpioControls {
   void rearm();
 
   PressHandler on_press_;
-  OwnedFd epoll_;
-  OwnedFd timer_;
+  UniqueFd epoll_;
+  UniqueFd timer_;
   std::optional<InputRequest> button_;
   std::optional<ButtonLogic> logic_;
   std::optional<OutputRequest> led_;
