@@ -266,23 +266,20 @@ std::optional<BinarySample> SampleRingReader::try_read(std::uint64_t n) const no
 }
 
 std::optional<BinarySample> SampleRingReader::take(std::uint64_t published) noexcept {
-  if (published > next_) {
-    // Records before published - capacity are certainly overwritten; skip them unread.
-    const std::uint64_t oldest = published > capacity_ ? published - capacity_ : 0;
-    if (next_ < oldest) {
-      lost_ += oldest - next_;
-      next_ = oldest;
-    }
-    if (auto record = try_read(next_)) {
-      ++next_;
-      return record;
-    }
-    // Overwritten while we looked (the writer is a lap ahead): count it and go on; the caller
-    // reloads `published` and skips to the new oldest record.
-    lost_ += 1;
-    ++next_;
-    return std::nullopt;
+  // Records before published - capacity are certainly overwritten; skip them unread.
+  const std::uint64_t oldest = published > capacity_ ? published - capacity_ : 0;
+  if (next_ < oldest) {
+    lost_ += oldest - next_;
+    next_ = oldest;
   }
+  if (auto record = try_read(next_)) {
+    ++next_;
+    return record;
+  }
+  // Overwritten while we looked (the writer is a lap ahead): count it and go on; the caller
+  // reloads `published` and skips to the new oldest record.
+  lost_ += 1;
+  ++next_;
   return std::nullopt;
 }
 

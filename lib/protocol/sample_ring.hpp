@@ -137,7 +137,8 @@ class SampleRingReader {
  private:
   // Copies record n if its slot still holds it complete; nullopt if it was overwritten.
   std::optional<BinarySample> try_read(std::uint64_t n) const noexcept;
-  // The next record if one is published (skipping what was overwritten), else nullopt.
+  // Record next_ (after skipping what was overwritten); nullopt if it was overwritten while
+  // read. Only for published > next_.
   std::optional<BinarySample> take(std::uint64_t published) noexcept;
   // Learns the writer's publish cadence from a new `published_at_ns`.
   void observe_publish(std::int64_t at_ns) noexcept;

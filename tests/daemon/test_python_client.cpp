@@ -4,9 +4,9 @@
 
 #include <cmath>
 #include <filesystem>
-#include <optional>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "common/run_program.hpp"
 #include "daemon_process.hpp"
@@ -18,71 +18,79 @@ const std::filesystem::path kPython = "/usr/bin/python3";
 const std::filesystem::path kClient =
     std::filesystem::path(ACCELCAL_SOURCE_DIR) / "tools/python/accelcal_client.py";
 
-TEST(PythonClient, PrintsStatusAndSamplesNearOneG) {
-  if (!std::filesystem::exists(kPython))
-    GTEST_SKIP() << kPython << " is not installed";
-  TempDir dir;
-  DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
+// One line the client prints for a sample: "seq t_mono ax ay az m/s^2 |a| N [(uncalibrated)]".
+struct PrintedSample {
+  unsigned long long seq = 0;
+  double magnitude = 0.0;
+  bool uncalibrated = false;
+};
+
+std::vector<PrintedSample> printed_samples(const std::string& out) {
+  std::vector<PrintedSample> samples;
+  std::istringstream lines(out);
+  std::string line;
+  while (std::getline(lines, line)) {
+    const auto bar = line.find("|a| ");
+    EXPECT_NE(bar, std::string::npos) << "not a sample line: " << line;
+    if (bar == std::string::npos)
+      continue;
+    samples.push_back({std::stoull(line), std::stod(line.substr(bar + 4)),
+                       line.find("(uncalibrated)") != std::string::npos});
+  }
+  return samples;
+}
+
+class PythonClient : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!std::filesystem::exists(kPython))
+      GTEST_SKIP() << kPython << " is not installed";
+  }
+  static ProgramRun run_client(const std::string& socket, std::vector<std::string> args) {
+    args.insert(args.begin(), {kPython.string(), kClient.string(), "--socket", socket});
+    return run_program(args, RunOptions{.stdin_file = {}, .merge_stderr = false, .timeout = 30s});
+  }
+  TempDir dir_;
+};
+
+TEST_F(PythonClient, PrintsStatusAndSamplesNearOneG) {
+  DaemonProcess daemon(dir_.path(), fast_sim_config(dir_.path()));
   ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
   const std::string socket = daemon.socket_path().string();
 
-  const ProgramRun status =
-      run_program({kPython.string(), kClient.string(), "--socket", socket, "--status"});
+  const ProgramRun status = run_client(socket, {"--status"});
   ASSERT_EQ(status.exit_code, 0) << status.err;
   EXPECT_NE(status.out.find("\"class\": \"STATUS\""), std::string::npos) << status.out;
   EXPECT_NE(status.out.find("\"sensor_kind\": \"sim\""), std::string::npos) << status.out;
 
-  const ProgramRun watch =
-      run_program({kPython.string(), kClient.string(), "--socket", socket, "--count", "7"});
+  const ProgramRun watch = run_client(socket, {"--count", "7"});
   ASSERT_EQ(watch.exit_code, 0) << watch.err;
-  std::istringstream lines(watch.out);
-  std::string line;
-  int samples = 0;
-  while (std::getline(lines, line)) {
-    const auto bar = line.find("|a| ");
-    ASSERT_NE(bar, std::string::npos) << line;
-    const double g = std::stod(line.substr(bar + 4));
-    EXPECT_NEAR(g, 9.80665, 0.15 * 9.80665) << line;  // uncalibrated: within ~10 % of 1 g
-    EXPECT_NE(line.find("(uncalibrated)"), std::string::npos) << line;
-    ++samples;
+  const auto samples = printed_samples(watch.out);
+  EXPECT_EQ(samples.size(), 7u);
+  for (const auto& s : samples) {
+    EXPECT_NEAR(s.magnitude, 9.80665, 0.15 * 9.80665);  // uncalibrated: within ~10 % of 1 g
+    EXPECT_TRUE(s.uncalibrated);
   }
-  EXPECT_EQ(samples, 7);
 }
 
-TEST(PythonClient, ReadsConsecutiveSamplesFromTheSharedMemoryRing) {
-  if (!std::filesystem::exists(kPython))
-    GTEST_SKIP() << kPython << " is not installed";
-  TempDir dir;
-  DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
+TEST_F(PythonClient, ReadsConsecutiveSamplesFromTheSharedMemoryRing) {
+  DaemonProcess daemon(dir_.path(), fast_sim_config(dir_.path()));
   ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
-  const ProgramRun run =
-      run_program({kPython.string(), kClient.string(), "--socket", daemon.socket_path().string(),
-                   "--shm", "--count", "20"},
-                  RunOptions{.stdin_file = {}, .merge_stderr = false, .timeout = 30s});
+  const ProgramRun run = run_client(daemon.socket_path().string(), {"--shm", "--count", "20"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
-  std::istringstream lines(run.out);
-  std::string line;
-  std::optional<unsigned long long> last;
-  int samples = 0;
-  while (std::getline(lines, line)) {
-    const unsigned long long seq = std::stoull(line);
-    if (last) {
-      EXPECT_EQ(seq, *last + 1) << "the Python ring reader skipped or repeated: " << line;
+  const auto samples = printed_samples(run.out);
+  EXPECT_EQ(samples.size(), 20u);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    EXPECT_NEAR(samples[i].magnitude, 9.80665, 0.15 * 9.80665);
+    if (i > 0) {
+      EXPECT_EQ(samples[i].seq, samples[i - 1].seq + 1)
+          << "the Python ring reader skipped or repeated";
     }
-    last = seq;
-    const double g = std::stod(line.substr(line.find("|a| ") + 4));
-    EXPECT_NEAR(g, 9.80665, 0.15 * 9.80665) << line;
-    ++samples;
   }
-  EXPECT_EQ(samples, 20);
 }
 
-TEST(PythonClient, SaysWhenNoDaemonListens) {
-  if (!std::filesystem::exists(kPython))
-    GTEST_SKIP() << kPython << " is not installed";
-  TempDir dir;
-  const ProgramRun run = run_program({kPython.string(), kClient.string(), "--socket",
-                                      (dir.path() / "nobody.sock").string(), "--status"});
+TEST_F(PythonClient, SaysWhenNoDaemonListens) {
+  const ProgramRun run = run_client((dir_.path() / "nobody.sock").string(), {"--status"});
   EXPECT_NE(run.exit_code, 0);
   EXPECT_NE(run.err.find("nobody.sock"), std::string::npos) << run.err;
 }
