@@ -17,8 +17,22 @@ namespace accelcal::io {
 
 namespace {
 
-constexpr std::size_t kMinColumns = 4;  // t ax ay az
-constexpr std::size_t kMaxColumns = 5;  // + temperature
+constexpr std::size_t kMinColumns = 4;   // t ax ay az
+constexpr std::size_t kTempColumns = 5;  // + temperature
+constexpr std::size_t kGyroColumns = 7;  // t ax ay az gx gy gz
+constexpr std::size_t kMaxColumns = 8;   // + temperature
+
+bool is_layout(std::size_t n) {
+  return n == kMinColumns || n == kTempColumns || n == kGyroColumns || n == kMaxColumns;
+}
+bool has_gyro_columns(std::size_t n) {
+  return n >= kGyroColumns;
+}
+bool has_temp_column(std::size_t n) {
+  return n == kTempColumns || n == kMaxColumns;
+}
+constexpr const char* kLayouts =
+    "t, ax, ay, az, optionally gx, gy, gz, and optionally a temperature";
 
 bool is_blank(char c) {
   return c == ' ' || c == '\t' || c == '\r';
@@ -47,7 +61,16 @@ std::string quoted(std::string_view s) {
 }
 
 std::string column_list(std::size_t n) {
-  return n == kMinColumns ? "4 columns (t, ax, ay, az)" : "5 columns (t, ax, ay, az, temperature)";
+  switch (n) {
+    case kMinColumns:
+      return "4 columns (t, ax, ay, az)";
+    case kTempColumns:
+      return "5 columns (t, ax, ay, az, temperature)";
+    case kGyroColumns:
+      return "7 columns (t, ax, ay, az, gx, gy, gz)";
+    default:
+      return "8 columns (t, ax, ay, az, gx, gy, gz, temperature)";
+  }
 }
 
 // One line of text split into fields; positions kept for messages.
@@ -95,9 +118,9 @@ std::vector<std::string> header_names(const LineCursor& c) {
     names.emplace_back(name);
     p += name.size();
   }
-  if (names.size() < kMinColumns || names.size() > kMaxColumns) {
-    c.fail(c.begin, "header line has " + std::to_string(names.size()) +
-                        " columns; expected t, ax, ay, az and optionally a temperature");
+  if (!is_layout(names.size())) {
+    c.fail(c.begin,
+           "header line has " + std::to_string(names.size()) + " columns; expected " + kLayouts);
   }
   return names;
 }
@@ -180,6 +203,7 @@ SampleFile parse_samples(std::string_view text, const std::string& source) {
   file.samples.reserve(max_lines);
   file.lines.reserve(max_lines);
   prefault(file.samples);
+  // The gyro columns are known only at the first data line; reserved then.
   prefault(file.lines);
   std::size_t expected = 0;  // columns per line, fixed by the header or the first data line
   std::size_t expected_line = 0;
@@ -216,17 +240,24 @@ SampleFile parse_samples(std::string_view text, const std::string& source) {
         file.column_names = header_names(c);
         expected = file.column_names.size();
         expected_line = c.line;
+        if (has_gyro_columns(expected))
+          file.gyro.reserve(max_lines);
         continue;
       }
     }
     const std::size_t n = parse_fields(c, expected, v, starts);
     if (expected == 0) {
       if (n < kMinColumns) {
-        c.fail(c.end, "too few columns: got " + std::to_string(n) + ", expected t, ax, ay, az " +
-                          "and optionally a temperature");
+        c.fail(c.end, "too few columns: got " + std::to_string(n) + ", expected " + kLayouts);
+      }
+      if (!is_layout(n)) {
+        c.fail(starts[n - 1],
+               std::to_string(n) + " columns: expected " + kLayouts + " (4, 5, 7 or 8 columns)");
       }
       expected = n;
       expected_line = c.line;
+      if (has_gyro_columns(expected))
+        file.gyro.reserve(max_lines);
     } else if (n != expected) {
       c.fail(c.end, "too few columns: got " + std::to_string(n) + ", expected " +
                         column_list(expected) + " as on line " + std::to_string(expected_line));
@@ -238,8 +269,10 @@ SampleFile parse_samples(std::string_view text, const std::string& source) {
     Sample& s = file.samples.emplace_back();
     s.t_s = v[0];
     s.v = Eigen::Vector3d(v[1], v[2], v[3]);
-    if (expected == kMaxColumns)
-      s.temp_c = v[4];
+    if (has_gyro_columns(expected))
+      file.gyro.emplace_back(v[4], v[5], v[6]);
+    if (has_temp_column(expected))
+      s.temp_c = v[expected - 1];
     file.lines.push_back(static_cast<std::uint32_t>(c.line));
   }
   if (file.samples.empty()) {
@@ -247,7 +280,7 @@ SampleFile parse_samples(std::string_view text, const std::string& source) {
                       text.empty() ? "no samples: the input is empty"
                                    : "no samples: only comments, blank lines or a header");
   }
-  file.has_temperature = expected == kMaxColumns;
+  file.has_temperature = has_temp_column(expected);
   return file;
 }
 

@@ -47,6 +47,35 @@ TEST(SampleReader, ReadsHeaderCommentsTemperatureAndUnits) {
   EXPECT_DOUBLE_EQ(f.samples[1].v.y(), 0.25);
 }
 
+TEST(SampleReader, ReadsGyroColumnsWithAndWithoutTemperature) {
+  const SampleFile seven = parse_samples("0,1,2,3,0.1,-0.2,0.3\n0.01,4,5,6,7,8,9\n", "in.csv");
+  ASSERT_EQ(seven.gyro.size(), 2u);
+  EXPECT_FALSE(seven.has_temperature);
+  EXPECT_EQ(seven.samples[1].v, Eigen::Vector3d(4, 5, 6));
+  EXPECT_EQ(seven.gyro[0], Eigen::Vector3d(0.1, -0.2, 0.3));
+  EXPECT_TRUE(std::isnan(seven.samples[0].temp_c));
+
+  const SampleFile eight =
+      parse_samples("t_s,ax,ay,az,gx,gy,gz,temp_c\n0 1 2 3 32768 32700 32800 24.5\n", "in.csv");
+  ASSERT_EQ(eight.gyro.size(), 1u);
+  EXPECT_TRUE(eight.has_temperature);
+  EXPECT_EQ(eight.gyro[0], Eigen::Vector3d(32768, 32700, 32800));
+  EXPECT_DOUBLE_EQ(eight.samples[0].temp_c, 24.5);
+
+  EXPECT_TRUE(parse_samples("0,1,2,3,4\n", "in.csv").gyro.empty());
+}
+
+TEST(SampleReader, SixColumnsIsNoLayout) {
+  const FormatError e = parse_error("0 1 2 3 4 5\n");
+  EXPECT_EQ(e.line(), 1u);
+  EXPECT_NE(std::string(e.what()).find("6 columns"), std::string::npos) << e.what();
+  const FormatError h = parse_error("t,ax,ay,az,gx,gy\n0 1 2 3 4 5\n");
+  EXPECT_NE(std::string(h.what()).find("header line has 6 columns"), std::string::npos) << h.what();
+  const FormatError g = parse_error("0,1,2,3,4,5,6\n0,1,2,3,4,5,6,7\n");  // then 8 columns
+  EXPECT_EQ(g.line(), 2u);
+  EXPECT_NE(std::string(g.what()).find("too many columns"), std::string::npos) << g.what();
+}
+
 TEST(SampleReader, EmptyInputIsAnError) {
   for (const char* text : {"", "# only a comment\n\n", "t,ax,ay,az\n"}) {
     const FormatError e = parse_error(text);
@@ -91,8 +120,9 @@ TEST(SampleReader, WrongColumnCountNamesLineAndColumn) {
     EXPECT_NE(std::string(e.what()).find("too few"), std::string::npos) << e.what();
   }
   {
-    const FormatError e = parse_error("0 1 2 3 4 5\n");
-    EXPECT_EQ(e.column(), 11u);
+    const FormatError e = parse_error("0 1 2 3 4 5 6 7 8\n");  // beyond the widest layout
+    EXPECT_EQ(e.column(), 17u);
+    EXPECT_NE(std::string(e.what()).find("too many columns"), std::string::npos) << e.what();
   }
   {
     const FormatError e = parse_error("t,x,y\n0,1,2,3\n");  // a header of 3 names

@@ -8,6 +8,26 @@
 namespace accelcal::io {
 namespace {
 
+TEST(SampleWriter, GyroColumnsReadBackToTheSameDoubles) {
+  std::ostringstream out;
+  SampleWriterOptions options;
+  options.with_temperature = true;
+  options.with_gyro = true;
+  SampleWriter writer(out, options);
+  Sample s;
+  s.t_s = 0.5;
+  s.v = Eigen::Vector3d(0.1, 0.2, 1.0 / 3.0);
+  s.temp_c = 26.25;
+  const Eigen::Vector3d rate(-0.01, 1.0 / 7.0, 3.5);
+  writer.write(s, rate);
+  const SampleFile back = parse_samples(out.str(), "round-trip");
+  ASSERT_EQ(back.gyro.size(), 1u);
+  EXPECT_EQ(back.gyro[0], rate);
+  EXPECT_EQ(back.samples[0].v, s.v);
+  EXPECT_EQ(back.samples[0].temp_c, 26.25);
+  EXPECT_EQ(back.column_names.size(), 8u);
+}
+
 TEST(SampleWriter, WhatItWritesReadsBackToTheSameDoubles) {
   std::vector<Sample> in;
   for (int i = 0; i < 50; ++i) {
