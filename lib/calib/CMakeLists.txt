@@ -5,5 +5,5 @@ add_library(accelcal_calib STATIC ${ACCELCAL_CALIB_SOURCES})
 add_library(accelcal::calib ALIAS accelcal_calib)
 target_include_directories(accelcal_calib PUBLIC ${PROJECT_SOURCE_DIR}/lib)
 target_link_libraries(accelcal_calib PUBLIC accelcal::core Eigen3::Eigen Ceres::ceres
-                      PRIVATE accelcal_warnings)
+                      PRIVATE fmt::fmt accelcal_warnings)
 set_target_properties(accelcal_calib PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,5 +1,7 @@
 #include "accelcal/calibration.hpp"
 
+#include "accelcal/gyro_calibration.hpp"
+
 #include <array>
 #include <string_view>
 #include <utility>
@@ -18,6 +20,12 @@ constexpr std::array<std::pair<InputUnits, std::string_view>, 4> kUnitNames{{
     {InputUnits::kMps2, "mps2"},
     {InputUnits::kCounts, "counts"},
     {InputUnits::kRaw, "raw"},
+}};
+constexpr std::array<std::pair<GyroUnits, std::string_view>, 4> kGyroUnitNames{{
+    {GyroUnits::kRadPerS, "rad/s"},
+    {GyroUnits::kDegPerS, "deg/s"},
+    {GyroUnits::kCounts, "counts"},
+    {GyroUnits::kRaw, "raw"},
 }};
 
 template <typename E, std::size_t N>
@@ -51,6 +59,12 @@ const char* to_string(InputUnits u) {
 }
 std::optional<InputUnits> input_units_from_string(const std::string& s) {
   return value_of(kUnitNames, s);
+}
+const char* to_string(GyroUnits u) {
+  return name_of(kGyroUnitNames, u);
+}
+std::optional<GyroUnits> gyro_units_from_string(const std::string& s) {
+  return value_of(kGyroUnitNames, s);
 }
 
 Calibration Calibration::nominal(InputUnits units, double gravity_mps2) {
