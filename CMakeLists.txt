@@ -11,10 +11,17 @@ endif()
 
 option(ACCELCAL_BUILD_TESTS "Build the unit and integration tests" ON)
 option(ACCELCAL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
-option(ACCELCAL_WERROR "Treat warnings as errors" ON)
+# Warnings are errors for developers and in CI (tools/test.sh and tools/ci/*.sh turn it on, as
+# does the "dev" preset), never in a user's build: a newer compiler's new warning must not stop
+# someone from building a release.
+option(ACCELCAL_WERROR "Treat warnings as errors (developers and CI)" OFF)
+# The daemon batches its client writes through io_uring (daemon/socket_batch.hpp) and falls back
+# to sendmsg at run time; OFF builds the sendmsg path only (no liburing needed).
+option(ACCELCAL_WITH_IO_URING "Batch the daemon's client writes with io_uring (liburing)" ON)
 
 include(GNUInstallDirs)
-include(${CMAKE_SOURCE_DIR}/cmake/add_rooms.cmake)
+# The installed headers' own root (cmake/export.cmake): include/accelcal/{accelcal,protocol}/.
+set(ACCELCAL_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/accelcal)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
@@ -24,9 +31,11 @@ find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
-pkg_check_modules(SYSTEMD IMPORTED_TARGET libsystemd)
-# Optional: the daemon batches its client writes through io_uring (daemon/socket_batch.hpp).
-pkg_check_modules(LIBURING IMPORTED_TARGET liburing)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
+if(ACCELCAL_WITH_IO_URING)
+  pkg_check_modules(LIBURING REQUIRED IMPORTED_TARGET liburing)
+endif()
 
 # Warnings apply to our own targets only (third-party headers are included as SYSTEM).
 add_library(accelcal_warnings INTERFACE)
@@ -44,13 +53,8 @@ set(ACCELCAL_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
 add_subdirectory(lib)
 add_subdirectory(daemon)
 add_subdirectory(tools)
-# Units, sysusers/tmpfiles entries and packaging (engineer-owned files; optional until they land).
-if(EXISTS ${CMAKE_SOURCE_DIR}/systemd/CMakeLists.txt)
-  add_subdirectory(systemd)
-endif()
-if(EXISTS ${CMAKE_SOURCE_DIR}/config/CMakeLists.txt)
-  add_subdirectory(config)
-endif()
+add_subdirectory(systemd)
+add_subdirectory(config)
 
 if(ACCELCAL_BUILD_TESTS)
   enable_testing()
@@ -62,8 +66,7 @@ if(ACCELCAL_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
-if(EXISTS ${CMAKE_SOURCE_DIR}/cmake/packaging.cmake)
-  include(${CMAKE_SOURCE_DIR}/cmake/packaging.cmake)
-endif()
+include(cmake/export.cmake)
+include(cmake/packaging.cmake)
 
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR} FILES_MATCHING PATTERN "*.md")

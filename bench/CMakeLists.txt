@@ -1,2 +1,6 @@
-# Every sub-folder with a CMakeLists.txt is one room (cmake/add_rooms.cmake).
-accelcal_add_rooms()
+add_subdirectory(daemon)
+add_subdirectory(detector)
+add_subdirectory(io)
+add_subdirectory(protocol)
+add_subdirectory(sensor)
+add_subdirectory(solver)

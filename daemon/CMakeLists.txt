@@ -1,36 +1,33 @@
-# accelcald: the daemon. Its own code is daemon/*.cpp (built as a library so the tests and
-# benchmarks can link the pieces); deploy's systemd_*.cpp are picked up by the same glob.
-# Sub-folders with a CMakeLists.txt are added first (cmake/add_rooms.cmake), daemon/gpio
-# (engineer "gpio") before any other, since the core below checks for its target;
-# gpio_link.cpp wires it in when it builds.
-accelcal_add_rooms(FIRST gpio)
+# accelcald: the daemon. Its own code is built as a library (accelcald_core) so the tests and
+# benchmarks can link the pieces; main.cpp is the program. daemon/gpio (the button, LED and
+# data-ready line over libgpiod) comes first: the core links it.
+add_subdirectory(gpio)
 
-file(GLOB ACCELCALD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(REMOVE_ITEM ACCELCALD_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
-add_library(accelcald_core STATIC ${ACCELCALD_SOURCES})
+add_library(accelcald_core STATIC
+  config.cpp
+  daemon.cpp
+  event_loop.cpp
+  gpio_link.cpp
+  loop_sources.cpp
+  peer_access.cpp
+  sensor_input.cpp
+  server.cpp
+  session.cpp
+  sim_sensor.cpp
+  socket_batch.cpp
+  solver_worker.cpp
+  systemd_notify.cpp)
 target_include_directories(accelcald_core PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/lib)
 target_compile_definitions(accelcald_core PUBLIC ACCELCAL_VERSION="${PROJECT_VERSION}")
+# accelcal::sensor_sim: the simulated sensor ([sensor] simulate = true) is a feature of the
+# daemon itself (trying it without hardware, the demo, every integration test), not a test hook.
 target_link_libraries(accelcald_core
-  PUBLIC accelcal::protocol accelcal::core PkgConfig::TOMLPP spdlog::spdlog fmt::fmt
+  PUBLIC accelcal::protocol accelcal::core accelcal::calib accelcal::sensor accelcal::sensor_sim
+         accelcal::io accelcal::gpio PkgConfig::TOMLPP PkgConfig::SYSTEMD spdlog::spdlog fmt::fmt
   PRIVATE accelcal_warnings)
-foreach(lib accelcal_calib accelcal_sensor accelcal_sim accelcal_io)
-  if(TARGET ${lib})
-    target_link_libraries(accelcald_core PUBLIC ${lib})
-  endif()
-endforeach()
-if(TARGET PkgConfig::SYSTEMD)
-  target_link_libraries(accelcald_core PUBLIC PkgConfig::SYSTEMD)
-  target_compile_definitions(accelcald_core PUBLIC ACCELCALD_HAVE_SYSTEMD=1)
-endif()
-
-if(TARGET PkgConfig::LIBURING)
-  target_link_libraries(accelcald_core PUBLIC PkgConfig::LIBURING)
+if(ACCELCAL_WITH_IO_URING)
+  target_link_libraries(accelcald_core PRIVATE PkgConfig::LIBURING)
   target_compile_definitions(accelcald_core PRIVATE ACCELCALD_HAVE_IO_URING=1)
-endif()
-
-if(TARGET accelcal_gpio)
-  target_link_libraries(accelcald_core PUBLIC accelcal_gpio)
-  target_compile_definitions(accelcald_core PRIVATE ACCELCALD_HAVE_GPIO=1)
 endif()
 
 add_executable(accelcald main.cpp)

@@ -1,6 +1,5 @@
 #include "daemon/gpio_link.hpp"
 
-#ifdef ACCELCALD_HAVE_GPIO
 #include <spdlog/spdlog.h>
 
 #include <array>
@@ -11,11 +10,9 @@
 #include "daemon/gpio/data_ready.hpp"
 #include "daemon/gpio/gpio_config.hpp"
 #include "daemon/gpio/gpio_controls.hpp"
-#endif
 
 namespace accelcal::daemon {
 
-#ifdef ACCELCALD_HAVE_GPIO
 namespace {
 
 gpio::SessionState to_gpio(SessionState s) {
@@ -117,35 +114,21 @@ class GpioLinkImpl final : public GpioLink {
 };
 
 }  // namespace
-#endif
 
 void check_gpio_config(const Config& config) {
-#ifdef ACCELCALD_HAVE_GPIO
   if (config.gpio)
     (void)gpio::parse_gpio_config(config.gpio.get(), config.source);
-#else
-  (void)config;
-#endif
 }
 
 std::unique_ptr<GpioLink> make_gpio_link(EventLoop& loop, const Config& config,
                                          SessionControl& control, SensorTrigger& sensor,
                                          std::function<void(const std::string&)> report) {
-#ifdef ACCELCALD_HAVE_GPIO
   if (!config.gpio)
     return nullptr;
   const gpio::GpioConfig gpio_config = gpio::parse_gpio_config(config.gpio.get(), config.source);
   if (!gpio_config.button && !gpio_config.led && !gpio_config.data_ready)
     return nullptr;
   return std::make_unique<GpioLinkImpl>(loop, gpio_config, control, sensor, std::move(report));
-#else
-  (void)loop;
-  (void)control;
-  (void)sensor;
-  if (config.gpio)
-    report("gpio: [gpio] is configured but accelcald was built without GPIO support");
-  return nullptr;
-#endif
 }
 
 }  // namespace accelcal::daemon

@@ -1,6 +1,5 @@
-// The GPIO button, status LED and data-ready line (daemon/gpio, engineer "gpio") wired to the
-// session and the sensor. Built only when accelcal_gpio is (ACCELCALD_HAVE_GPIO); without it
-// make_gpio_link returns nullptr.
+// The GPIO button, status LED and data-ready line (daemon/gpio) wired to the session and the
+// sensor. make_gpio_link returns nullptr when [gpio] configures none of them.
 #pragma once
 
 #include <functional>

@@ -1,5 +1,6 @@
 #include "systemd_notify.hpp"
 
+#include <systemd/sd-daemon.h>
 #include <unistd.h>
 
 #include <cstdint>
@@ -7,18 +8,10 @@
 
 #include "accelcal/error.hpp"
 
-// Built with libsystemd whenever its header is there (then it must be linked: PkgConfig::SYSTEMD),
-// so a build that forgot it fails to link instead of silently never notifying.
-#if __has_include(<systemd/sd-daemon.h>)
-#define ACCELCAL_HAVE_SYSTEMD 1
-#include <systemd/sd-daemon.h>
-#endif
-
 namespace accelcal::systemd {
 
 namespace {
 
-#ifdef ACCELCAL_HAVE_SYSTEMD
 // sd_notify takes newline-separated assignments: a newline inside a status text would start a
 // new (bogus) assignment, so it is flattened.
 std::string one_line(std::string_view text) {
@@ -32,11 +25,8 @@ std::string one_line(std::string_view text) {
 bool send(const std::string& state) {
   return sd_notify(0, state.c_str()) > 0;
 }
-#endif
 
 }  // namespace
-
-#ifdef ACCELCAL_HAVE_SYSTEMD
 
 bool notify_ready(std::string_view status) {
   return send("READY=1\nSTATUS=" + one_line(status));
@@ -83,31 +73,5 @@ std::optional<int> take_listening_socket() {
   }
   return fd;
 }
-
-#else  // built without libsystemd: never run by systemd as far as this binary can tell
-
-bool notify_ready(std::string_view) {
-  return false;
-}
-bool notify_status(std::string_view) {
-  return false;
-}
-bool notify_reloading() {
-  return false;
-}
-bool notify_stopping() {
-  return false;
-}
-bool notify_watchdog() {
-  return false;
-}
-std::optional<std::chrono::microseconds> watchdog_ping_interval() {
-  return std::nullopt;
-}
-std::optional<int> take_listening_socket() {
-  return std::nullopt;
-}
-
-#endif
 
 }  // namespace accelcal::systemd

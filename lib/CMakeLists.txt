@@ -1,2 +1,7 @@
-# Every sub-folder with a CMakeLists.txt is one room (cmake/add_rooms.cmake).
-accelcal_add_rooms()
+# The library rooms, each after the rooms it links.
+add_subdirectory(core)
+add_subdirectory(calib)
+add_subdirectory(sim)
+add_subdirectory(sensor)
+add_subdirectory(io)
+add_subdirectory(protocol)

@@ -1,3 +1,15 @@
-# Every sub-folder with a CMakeLists.txt is one room (cmake/add_rooms.cmake); tests/common (the
-# shared header-only helpers, target accelcal_test_common) comes first.
-accelcal_add_rooms(FIRST common)
+# tests/common (the shared header-only helpers, target accelcal_test_common) comes first.
+add_subdirectory(common)
+add_subdirectory(core)
+add_subdirectory(daemon)
+add_subdirectory(deploy)
+add_subdirectory(detector)
+add_subdirectory(gpio)
+add_subdirectory(install)
+add_subdirectory(io)
+add_subdirectory(protocol)
+add_subdirectory(sensor)
+add_subdirectory(sim)
+add_subdirectory(solver)
+add_subdirectory(tool)
+add_subdirectory(vm)

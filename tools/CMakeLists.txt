@@ -1,2 +1,2 @@
-# Every sub-folder with a CMakeLists.txt is one room (cmake/add_rooms.cmake).
-accelcal_add_rooms()
+add_subdirectory(accelcal)
+add_subdirectory(accelctl)

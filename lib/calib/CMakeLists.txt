@@ -1,7 +1,18 @@
 # The calibration engine: static detector, orientation set, models and priors, Ceres solver,
 # covariance and quality, next-best pose. Knows nothing of files, sockets or devices.
-file(GLOB ACCELCAL_CALIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(accelcal_calib STATIC ${ACCELCAL_CALIB_SOURCES})
+add_library(accelcal_calib STATIC
+  corrector.cpp
+  ellipsoid_fit.cpp
+  error_metric.cpp
+  hold_statistics.cpp
+  model_params.cpp
+  next_best.cpp
+  orientation_set.cpp
+  priors.cpp
+  quality_gate.cpp
+  seed_formulation.cpp
+  solver.cpp
+  static_detector.cpp)
 add_library(accelcal::calib ALIAS accelcal_calib)
 target_include_directories(accelcal_calib PUBLIC ${PROJECT_SOURCE_DIR}/lib)
 target_link_libraries(accelcal_calib PUBLIC accelcal::core Eigen3::Eigen Ceres::ceres

@@ -1,5 +1,9 @@
 add_library(accelcal_core STATIC error.cpp calibration.cpp gravity.cpp)
 add_library(accelcal::core ALIAS accelcal_core)
-target_include_directories(accelcal_core PUBLIC ${PROJECT_SOURCE_DIR}/lib/include)
-target_link_libraries(accelcal_core PUBLIC Eigen3::Eigen PRIVATE accelcal_warnings)
-set_target_properties(accelcal_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(accelcal_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/lib/include>
+                           $<INSTALL_INTERFACE:${ACCELCAL_INSTALL_INCLUDEDIR}>)
+target_link_libraries(accelcal_core PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:accelcal_warnings>)
+set_target_properties(accelcal_core PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME core)
+# Installed for C++ clients of the daemon (find_package(accelcal), cmake/export.cmake).
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/lib/include/accelcal
+        DESTINATION ${ACCELCAL_INSTALL_INCLUDEDIR} COMPONENT dev)

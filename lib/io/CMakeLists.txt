@@ -1,7 +1,16 @@
 # File formats: the calibration file (JSON, atomic save, a store with history) and the sample
 # text reader/writer. Knows nothing of devices or sockets.
-file(GLOB ACCELCAL_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(accelcal_io STATIC ${ACCELCAL_IO_SOURCES})
+add_library(accelcal_io STATIC
+  atomic_file.cpp
+  calibration_file.cpp
+  calibration_json.cpp
+  calibration_store.cpp
+  format_error.cpp
+  json_fields.cpp
+  sample_reader.cpp
+  sample_writer.cpp
+  utc_time.cpp
+  whole_file.cpp)
 add_library(accelcal::io ALIAS accelcal_io)
 target_include_directories(accelcal_io PUBLIC ${PROJECT_SOURCE_DIR}/lib)
 target_link_libraries(accelcal_io PUBLIC accelcal::core nlohmann_json::nlohmann_json

@@ -265,10 +265,14 @@ void pretty(const ordered_json& v, int indent, std::string& out) {
       if (!first)
         out += ",\n";
       first = false;
-      out += pad + ordered_json(key).dump() + ": ";
+      out.append(pad).append(ordered_json(key).dump()).append(": ");
       pretty(child, indent + 2, out);
     }
-    out += "\n" + std::string(static_cast<std::size_t>(indent), ' ') + "}";
+    // Appended piece by piece: `"\n" + std::string(...) + "}"` inlines into a false
+    // -Wrestrict at -O3 with GCC 12 (GCC bug 105329), which a Release build turns into an error.
+    out += '\n';
+    out.append(static_cast<std::size_t>(indent), ' ');
+    out += '}';
   } else if (v.is_array() && !v.empty() && !is_flat(v)) {
     out += "[\n";
     for (std::size_t i = 0; i < v.size(); ++i) {
@@ -276,11 +280,12 @@ void pretty(const ordered_json& v, int indent, std::string& out) {
       pretty(v[i], indent + 2, out);
       out += i + 1 < v.size() ? ",\n" : "\n";
     }
-    out += std::string(static_cast<std::size_t>(indent), ' ') + "]";
+    out.append(static_cast<std::size_t>(indent), ' ');
+    out += ']';
   } else if (v.is_array()) {
     out += "[";
     for (std::size_t i = 0; i < v.size(); ++i)
-      out += (i > 0 ? ", " : "") + v[i].dump();
+      out.append(i > 0 ? ", " : "").append(v[i].dump());
     out += "]";
   } else {
     out += v.dump();

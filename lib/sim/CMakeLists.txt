@@ -1,8 +1,12 @@
 # Simulated physics: operator scripts (poses, turns, tremor, jolts, temperature), the sensor's
 # true error and noise, and a sampled accelerometer stream. Knows nothing of registers or buses
-# (the register-level chip in lib/sensor builds on this).
-file(GLOB ACCELCAL_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(accelcal_sim STATIC ${ACCELCAL_SIM_SOURCES})
+# (the register-level chip, accelcal::sensor_sim in lib/sensor, builds on this).
+add_library(accelcal_sim STATIC
+  operator.cpp
+  random.cpp
+  script.cpp
+  sensor_model.cpp
+  simulated_accelerometer.cpp)
 add_library(accelcal::sim ALIAS accelcal_sim)
 target_include_directories(accelcal_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(accelcal_sim PUBLIC accelcal::core Eigen3::Eigen PRIVATE accelcal_warnings)

@@ -6,10 +6,7 @@ add_executable(test_systemd_notify test_systemd_notify.cpp
                                    ${PROJECT_SOURCE_DIR}/daemon/systemd_notify.cpp)
 target_include_directories(test_systemd_notify PRIVATE ${PROJECT_SOURCE_DIR}/daemon)
 target_link_libraries(test_systemd_notify PRIVATE accelcal::core accelcal_test_common
-                      accelcal_warnings GTest::gtest_main)
-if(TARGET PkgConfig::SYSTEMD)
-  target_link_libraries(test_systemd_notify PRIVATE PkgConfig::SYSTEMD)
-endif()
+                      PkgConfig::SYSTEMD accelcal_warnings GTest::gtest_main)
 gtest_discover_tests(test_systemd_notify PROPERTIES LABELS unit)
 
 # The install checks run host tools on the installed tree; not for a cross build.
@@ -28,44 +25,29 @@ get_property(_unitdir GLOBAL PROPERTY ACCELCAL_SYSTEMD_UNITDIR)
 set(_expected ${_unitdir}/accelcald.service ${_unitdir}/accelcald.socket
               lib/sysusers.d/accelcal.conf lib/tmpfiles.d/accelcal.conf
               lib/udev/rules.d/60-accelcal.rules ${CMAKE_INSTALL_DOCDIR}/deployment.md
-              ${CMAKE_INSTALL_DOCDIR}/install-raspberry-pi.md)
-if(TARGET accelcald)
-  list(APPEND _expected ${CMAKE_INSTALL_SBINDIR}/accelcald)
-endif()
-foreach(program accelctl accelcal)
-  if(TARGET ${program})
-    list(APPEND _expected ${CMAKE_INSTALL_BINDIR}/${program})
-  endif()
-endforeach()
-if(EXISTS ${PROJECT_SOURCE_DIR}/config/accelcald.toml)
-  list(APPEND _expected ${CMAKE_INSTALL_FULL_SYSCONFDIR}/accelcal/accelcald.toml)
-endif()
+              ${CMAKE_INSTALL_DOCDIR}/install-raspberry-pi.md
+              ${CMAKE_INSTALL_SBINDIR}/accelcald ${CMAKE_INSTALL_BINDIR}/accelctl
+              ${CMAKE_INSTALL_BINDIR}/accelcal ${CMAKE_INSTALL_BINDIR}/accelcal-gpio-probe
+              ${CMAKE_INSTALL_FULL_SYSCONFDIR}/accelcal/accelcald.toml)
 
 add_test(NAME deploy.install_files COMMAND ${_check} files ${_expected})
 add_test(NAME deploy.sysusers COMMAND ${_check} sysusers)
 add_test(NAME deploy.security_exposure COMMAND ${_check} security ${ACCELCAL_MAX_EXPOSURE})
-set(_tests deploy.install_files deploy.sysusers deploy.security_exposure)
 # verify needs the daemon's binary (ExecStart=): the built one stands in for the installed one.
-if(TARGET accelcald)
-  add_test(NAME deploy.systemd_verify COMMAND ${_check} verify $<TARGET_FILE:accelcald>)
-  list(APPEND _tests deploy.systemd_verify)
-  if(EXISTS ${PROJECT_SOURCE_DIR}/config/accelcald.toml)
-    get_property(_socket GLOBAL PROPERTY ACCELCAL_SOCKET_PATH)
-    get_property(_state GLOBAL PROPERTY ACCELCAL_STATE_DIR)
-    add_test(NAME deploy.paths_match_daemon
-             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check-paths.sh $<TARGET_FILE:accelcald>
-                     ${PROJECT_SOURCE_DIR}/config/accelcald.toml ${_socket} ${_state})
-    list(APPEND _tests deploy.paths_match_daemon)
-    # The real daemon started as the units start it: socket passed, sd_notify, watchdog.
-    find_program(ACCELCAL_SOCKET_ACTIVATE systemd-socket-activate)
-    find_package(Python3 COMPONENTS Interpreter QUIET)
-    if(ACCELCAL_SOCKET_ACTIVATE AND Python3_Interpreter_FOUND)
-      add_test(NAME deploy.socket_activation
-               COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_activation.py
-                       $<TARGET_FILE:accelcald> ${PROJECT_SOURCE_DIR}/config/accelcald.toml)
-      list(APPEND _tests deploy.socket_activation)
-    endif()
-  endif()
-endif()
+add_test(NAME deploy.systemd_verify COMMAND ${_check} verify $<TARGET_FILE:accelcald>)
+get_property(_socket GLOBAL PROPERTY ACCELCAL_SOCKET_PATH)
+get_property(_state GLOBAL PROPERTY ACCELCAL_STATE_DIR)
+add_test(NAME deploy.paths_match_daemon
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check-paths.sh $<TARGET_FILE:accelcald>
+                 ${PROJECT_SOURCE_DIR}/config/accelcald.toml ${_socket} ${_state})
+set(_tests deploy.install_files deploy.sysusers deploy.security_exposure deploy.systemd_verify
+           deploy.paths_match_daemon)
+# The real daemon started as the units start it: socket passed, sd_notify, watchdog.
+find_program(ACCELCAL_SOCKET_ACTIVATE systemd-socket-activate REQUIRED)
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME deploy.socket_activation
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_activation.py
+                 $<TARGET_FILE:accelcald> ${PROJECT_SOURCE_DIR}/config/accelcald.toml)
+list(APPEND _tests deploy.socket_activation)
 # Each test installs into its own temporary root; they share nothing and may run in parallel.
 set_tests_properties(${_tests} PROPERTIES LABELS "integration;deploy" TIMEOUT 120)

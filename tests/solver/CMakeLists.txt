@@ -1,5 +1,13 @@
-file(GLOB ACCELCAL_SOLVER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-add_executable(test_solver ${ACCELCAL_SOLVER_TESTS})
+add_executable(test_solver
+  test_corrector_functors.cpp
+  test_cramer_rao.cpp
+  test_error_metric.cpp
+  test_next_best.cpp
+  test_pipeline.cpp
+  test_priors.cpp
+  test_seed_formulation.cpp
+  test_solver_recovery.cpp
+  test_xsens.cpp)
 target_link_libraries(test_solver PRIVATE accelcal::calib accelcal::sim accelcal_warnings
                       GTest::gtest_main)
 target_compile_definitions(test_solver PRIVATE

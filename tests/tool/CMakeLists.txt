@@ -1,7 +1,4 @@
 # Runs the real `accelcal` binary (its path from CMake) end to end.
-if(NOT TARGET accelcal)
-  return()
-endif()
 add_executable(test_tool test_solve.cpp test_bad_input.cpp test_commands.cpp test_xsens.cpp)
 target_link_libraries(test_tool PRIVATE accelcal::io accelcal::calib accelcal_test_common
                       accelcal_warnings GTest::gtest_main)

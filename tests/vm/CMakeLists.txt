@@ -6,10 +6,7 @@ if(NOT ACCELCAL_VM_TESTS)
   return()
 endif()
 
-# The feeder needs the sensor, simulator and file-format libraries.
-if(TARGET accelcal_sensor AND TARGET accelcal_sim AND TARGET accelcal_io)
-  add_subdirectory(feeder)
-endif()
+add_subdirectory(feeder)
 
 # Registers scenarios/<name>.sh as the ctest test vm.<name>. DEPENDS: build targets the
 # scenario runs inside the guest (they must exist in the build tree before ctest runs).
@@ -29,11 +26,7 @@ function(accelcal_vm_test name)
 endfunction()
 
 accelcal_vm_test(smoke)
-if(TARGET accelcal_vm_feeder AND TARGET accelcal)
-  accelcal_vm_test(sensor_stub)
-endif()
+accelcal_vm_test(sensor_stub)
 # Label gpio: tools/ci/gpiod2.sh runs these again in its libgpiod 2 build.
 accelcal_vm_test(gpio_lines LABELS gpio)
-if(TARGET accelcal_vm_feeder AND TARGET accelcald AND TARGET accelctl)
-  accelcal_vm_test(daemon_i2c LABELS gpio TIMEOUT 900)
-endif()
+accelcal_vm_test(daemon_i2c LABELS gpio TIMEOUT 900)

@@ -1,12 +1,15 @@
-# One file per subcommand (cmd_*.cpp), each registering itself with command.hpp.
-file(GLOB ACCELCAL_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
-add_executable(accelcal main.cpp ${ACCELCAL_COMMAND_SOURCES})
-target_link_libraries(accelcal PRIVATE accelcal_warnings accelcal::core CLI11::CLI11 spdlog::spdlog
-                      fmt::fmt)
-# Rooms the subcommands use; linked only once they exist so rooms can land one by one.
-foreach(lib accelcal_calib accelcal_io accelcal_sim accelcal_sensor)
-  if(TARGET ${lib})
-    target_link_libraries(accelcal PRIVATE ${lib})
-  endif()
-endforeach()
+# One file per subcommand (cmd_*.cpp), each registering itself with command.hpp: a new
+# subcommand is one more line in the list.
+add_executable(accelcal main.cpp
+  cmd_apply.cpp
+  cmd_pipeline.cpp
+  cmd_probe.cpp
+  cmd_read.cpp
+  cmd_segments.cpp
+  cmd_simulate.cpp
+  cmd_solve.cpp)
+# accelcal::sensor_sim: `simulate`, and `read`/`probe` on the simulated chip (--simulate).
+target_link_libraries(accelcal PRIVATE accelcal::core accelcal::calib accelcal::io accelcal::sim
+                      accelcal::sensor accelcal::sensor_sim CLI11::CLI11 spdlog::spdlog fmt::fmt
+                      accelcal_warnings)
 install(TARGETS accelcal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -124,7 +124,8 @@ libdir="$extra/usr/lib/$multiarch"
 emulator="$(command -v qemu-aarch64-static || command -v qemu-aarch64)"
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" \
+# Release (-O3): what most users build, and CI's Release build (the native one is RelWithDebInfo).
+cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DACCELCAL_WERROR=ON "${launcher[@]}" \
   -DCMAKE_TOOLCHAIN_FILE="$here/cmake/toolchain-aarch64.cmake" \
   -DCMAKE_INSTALL_PREFIX=/usr -DCMAKE_INSTALL_SYSCONFDIR=/etc \
   -DCMAKE_PREFIX_PATH="$extra/usr" \

@@ -82,7 +82,7 @@ launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 mkdir -p "$build"
 PKG_CONFIG_PATH=$pcdir${PKG_CONFIG_PATH:+:$PKG_CONFIG_PATH} \
-  cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" \
+  cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DACCELCAL_WERROR=ON "${launcher[@]}" \
   -DACCELCAL_BUILD_BENCHMARKS=OFF > "$build.configure.log" 2>&1 \
   || { cat "$build.configure.log" >&2; die "configuring $build against libgpiod $got failed"; }
 grep -q "ACCELCAL_GPIOD_API:STRING=2" "$build/CMakeCache.txt" \
