@@ -50,6 +50,21 @@ endif()
 set(ACCELCAL_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Directory holding reference recordings (xsens/); tests skip where it is absent")
 
+# The build is declared: every source file is named in its own folder's CMakeLists.txt. A file
+# no list names would silently not be built (a new test that never runs), so that is an error.
+file(GLOB_RECURSE _accelcal_sources RELATIVE ${PROJECT_SOURCE_DIR}
+     lib/*.cpp daemon/*.cpp tools/*.cpp tests/*.cpp bench/*.cpp)
+foreach(_source IN LISTS _accelcal_sources)
+  get_filename_component(_dir ${_source} DIRECTORY)
+  get_filename_component(_name ${_source} NAME)
+  file(READ ${PROJECT_SOURCE_DIR}/${_dir}/CMakeLists.txt _list)
+  string(FIND "${_list}" "${_name}" _at)
+  if(_at EQUAL -1)
+    message(FATAL_ERROR "${_source} is not named in ${_dir}/CMakeLists.txt: add it to its "
+                        "target's source list (sources are listed, not globbed)")
+  endif()
+endforeach()
+
 add_subdirectory(lib)
 add_subdirectory(daemon)
 add_subdirectory(tools)

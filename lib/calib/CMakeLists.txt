@@ -11,6 +11,7 @@ add_library(accelcal_calib STATIC
   priors.cpp
   quality_gate.cpp
   seed_formulation.cpp
+  solve_stages.cpp
   solver.cpp
   static_detector.cpp)
 add_library(accelcal::calib ALIAS accelcal_calib)
