@@ -124,8 +124,10 @@ libdir="$extra/usr/lib/$multiarch"
 emulator="$(command -v qemu-aarch64-static || command -v qemu-aarch64)"
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-# Release (-O3): what most users build, and CI's Release build (the native one is RelWithDebInfo).
-cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DACCELCAL_WERROR=ON "${launcher[@]}" \
+# Release (-O3) as a user builds it (warnings not errors, the default): CI's Release build,
+# beside the native RelWithDebInfo one where warnings are errors. GCC 12 at -O3 has false
+# positives (-Wrestrict, -Warray-bounds) that must not stop a user's build.
+cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DACCELCAL_WERROR=OFF "${launcher[@]}" \
   -DCMAKE_TOOLCHAIN_FILE="$here/cmake/toolchain-aarch64.cmake" \
   -DCMAKE_INSTALL_PREFIX=/usr -DCMAKE_INSTALL_SYSCONFDIR=/etc \
   -DCMAKE_PREFIX_PATH="$extra/usr" \
