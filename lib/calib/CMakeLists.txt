@@ -4,12 +4,14 @@ add_library(accelcal_calib STATIC
   corrector.cpp
   ellipsoid_fit.cpp
   error_metric.cpp
+  gyro_calibration.cpp
   hold_statistics.cpp
   model_params.cpp
   next_best.cpp
   orientation_set.cpp
   priors.cpp
   quality_gate.cpp
+  rate_integrator.cpp
   seed_formulation.cpp
   solve_stages.cpp
   solver.cpp

@@ -1,7 +1,8 @@
 # The gyroscope solver: the rate integrator against analytic motions, recovery of a known gyro
 # error from synthetic turns, and the xsens recording against IMU-TK's published parameters.
-file(GLOB ACCELCAL_GYRO_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-add_executable(test_gyro ${ACCELCAL_GYRO_TESTS})
+add_executable(test_gyro
+  test_gyro_xsens.cpp
+  test_rate_integrator.cpp)
 target_link_libraries(test_gyro PRIVATE accelcal::calib accelcal::io accelcal_warnings
                       GTest::gtest_main)
 target_compile_definitions(test_gyro PRIVATE
