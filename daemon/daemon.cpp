@@ -35,7 +35,8 @@ Daemon::Daemon(Config config, DaemonOptions options)
       options_(std::move(options)),
       signals_({SIGTERM, SIGINT, SIGHUP}) {
   ::signal(SIGPIPE, SIG_IGN);
-  loop_.add_fd(signals_.fd(), EPOLLIN, [this](std::uint32_t) { on_signal(); });
+  loop_.add_fd(
+      signals_.fd(), EPOLLIN, [this](std::uint32_t) { on_signal(); }, "signals");
 
   store_.emplace(config_.calibration.state_directory,
                  static_cast<std::size_t>(config_.calibration.history));
@@ -89,10 +90,13 @@ Daemon::Daemon(Config config, DaemonOptions options)
                          [this](const std::string& m) { report(m); });
 
   if (const auto interval = systemd::watchdog_ping_interval()) {
-    loop_.add_fd(watchdog_timer_.fd(), EPOLLIN, [this](std::uint32_t) {
-      watchdog_timer_.consume();
-      systemd::notify_watchdog();  // from the loop itself: proves the loop turns
-    });
+    loop_.add_fd(
+        watchdog_timer_.fd(), EPOLLIN,
+        [this](std::uint32_t) {
+          watchdog_timer_.consume();
+          systemd::notify_watchdog();  // from the loop itself: proves the loop turns
+        },
+        "watchdog timer");
     watchdog_timer_.arm(*interval, *interval);
   }
 

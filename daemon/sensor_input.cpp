@@ -76,10 +76,13 @@ SensorInput::SensorInput(EventLoop& loop, const Config& config, SampleHandler on
     spdlog::warn("sensor: {}", e.what());
   }
   started_ns_ = sensor::monotonic_now_ns();
-  loop_.add_fd(timer_.fd(), EPOLLIN, [this](std::uint32_t) {
-    timer_.consume();
-    poll();
-  });
+  loop_.add_fd(
+      timer_.fd(), EPOLLIN,
+      [this](std::uint32_t) {
+        timer_.consume();
+        poll();
+      },
+      "sensor timer");
   timer_.arm_at(started_ns_);
 }
 

@@ -9,6 +9,7 @@
 #include <sys/uio.h>
 #include <sys/un.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cstring>
@@ -88,10 +89,14 @@ Server::Server(EventLoop& loop, const SocketConfig& config, std::string release,
     listen_fd_ = bind_socket(config_, policy_);
     owns_path_ = true;
   }
-  loop_.add_fd(listen_fd_.get(), EPOLLIN, [this](std::uint32_t) { accept_clients(); });
+  loop_.add_fd(
+      listen_fd_.get(), EPOLLIN, [this](std::uint32_t) { accept_clients(); },
+      "listening socket " + config_.path);
+  end_of_event_ = loop_.add_end_of_event([this] { finish_event(); });
 }
 
 Server::~Server() {
+  loop_.remove_end_of_event(end_of_event_);
   for (auto& [id, client] : clients_) {
     if (!client->dead)
       loop_.remove_fd(client->fd.get());
@@ -144,8 +149,11 @@ void Server::accept_clients() {
     client->fd = std::move(fd);
     const ClientId id = client->id;
     const int raw_fd = client->fd.get();
-    loop_.add_fd(raw_fd, EPOLLIN | EPOLLRDHUP,
-                 [this, id](std::uint32_t events) { on_client_event(id, events); });
+    loop_.add_fd(
+        raw_fd, EPOLLIN | EPOLLRDHUP,
+        [this, id](std::uint32_t events) { on_client_event(id, events); },
+        fmt::format("client {}", id),
+        [this, id](const std::string&) { close_client(id, "closed after an internal error"); });
     Client& ref = *client;
     clients_.emplace(id, std::move(client));
     ++stats_.accepted;
@@ -154,7 +162,6 @@ void Server::accept_clients() {
     send_now(ref, protocol::Version{release_});
     if (on_connect_)
       on_connect_(id);
-    finish_event();
   }
 }
 
@@ -169,10 +176,10 @@ void Server::on_client_event(ClientId id, std::uint32_t events) {
     close_client(id, "hung up");
   if (!client.dead && (events & EPOLLOUT))
     flush(client);
-  finish_event();
 }
 
 void Server::finish_event() {
+  ++event_serial_;
   flush_pending();
   reap();
 }
@@ -318,7 +325,6 @@ void Server::send(ClientId id, const protocol::Message& message) {
   const auto it = clients_.find(id);
   if (it != clients_.end() && !it->second->dead)
     send_now(*it->second, message);
-  finish_event();
 }
 
 void Server::broadcast(const protocol::Message& message) {
@@ -327,7 +333,6 @@ void Server::broadcast(const protocol::Message& message) {
     if (client->watch.enable && !client->dead)
       enqueue(*client, Chunk{bytes, false});
   }
-  finish_event();
 }
 
 void Server::publish_sample(const protocol::Sample& sample) {
@@ -339,7 +344,15 @@ void Server::publish_sample(const protocol::Sample& sample) {
     Client& client = *client_ptr;
     if (!client.watch.enable || client.dead || client.watch.shm)
       continue;
-    if (client.queued_samples >= config_.queue_messages) {
+    // The limit is on what earlier events left unwritten: the samples of this event (a FIFO
+    // batch) are all queued, and the end of the event writes them with the rest.
+    if (client.batch_event != event_serial_) {
+      client.batch_event = event_serial_;
+      client.batch_samples = 0;
+    }
+    const std::size_t backlog =
+        client.queued_samples - std::min(client.queued_samples, client.batch_samples);
+    if (backlog >= config_.queue_messages) {
       ++client.dropped_since_notice;
       ++client.dropped_total;
       ++stats_.dropped_samples;
@@ -379,12 +392,12 @@ void Server::publish_sample(const protocol::Sample& sample) {
       }
     }
     enqueue(client, Chunk{*bytes, true});
+    ++client.batch_samples;
   }
   for (const ClientId id : slow) {
     ++stats_.disconnected_slow;
     close_client(id, "not reading (drop_limit reached)");
   }
-  finish_event();
 }
 
 void Server::enqueue(Client& client, Chunk chunk) {

@@ -7,10 +7,13 @@
 // object once it reads again) and is disconnected after `drop_limit` losses in a row. Nothing a
 // client does can block the loop or delay another client.
 //
-// Writes are batched per event: everything queued while handling one event (a sample for all
-// watchers, a broadcast, a command's answers) goes out at the end of that event in one
+// Writes are batched per event: send, broadcast and publish_sample only queue; everything queued
+// while the loop handles one event (a FIFO batch of samples for all watchers, broadcasts, a
+// command's answers) goes out at the end of that event (EventLoop::add_end_of_event) in one
 // SocketBatchSender call, i.e. one io_uring_enter for all clients instead of one sendmsg each.
-// A client whose socket is full waits for EPOLLOUT and is flushed from there.
+// A client whose socket is full waits for EPOLLOUT and is flushed from there. A client closed
+// during an event (by a failed write, a full queue, EOF) is forgotten only at its end, so no
+// handler ever holds a reference to a freed client.
 #pragma once
 
 #include <cstdint>
@@ -61,6 +64,7 @@ class Server {
   Server& operator=(const Server&) = delete;
 
   // Called once per sample: encodes it (once per variant) and queues it to every watcher.
+  // send, broadcast and publish_sample queue only: the loop's end of event writes.
   // `sample.raw_g` must be set; it is sent only to clients that asked for raw.
   void publish_sample(const protocol::Sample& sample);
   // Queues to every watching client (STATUS, CAL_PROGRESS, CAL_RESULT, ...).
@@ -93,12 +97,14 @@ class Server {
     std::deque<Chunk> queue;
     std::size_t offset = 0;  // bytes of queue.front() already written
     std::size_t queued_samples = 0;
-    bool writable_wanted = false;  // socket full: waiting for EPOLLOUT
-    bool pending = false;          // in pending_: has data for the end-of-event flush
+    std::uint64_t batch_event = 0;  // event_serial_ of the samples counted in batch_samples
+    std::size_t batch_samples = 0;  // samples queued during that event
+    bool writable_wanted = false;   // socket full: waiting for EPOLLOUT
+    bool pending = false;           // in pending_: has data for the end-of-event flush
     std::uint64_t dropped_since_notice = 0;
     std::uint64_t dropped_in_a_row = 0;
     std::uint64_t dropped_total = 0;
-    bool dead = false;  // closed; erased by reap() once no loop iterates the clients
+    bool dead = false;  // closed; erased by reap() at the end of the event
   };
 
   void accept_clients();
@@ -116,9 +122,9 @@ class Server {
   // Pops what a write took (nothing for -EAGAIN); false if the write failed and closed it.
   bool account_write(Client& client, ssize_t result);
   void want_writable(Client& client, bool want);  // EPOLLOUT on or off
-  // End of an event: flush, then erase closed clients.
+  // The end of an event (run by the loop after every event): flush, then erase closed clients.
   void finish_event();
-  // Closes the socket at once; the Client is erased by reap() (callers may be iterating).
+  // Closes the socket at once; the Client is erased by reap() at the end of the event.
   void close_client(ClientId id, const char* why);
   void reap();
   void send_now(Client& client, const protocol::Message& message);
@@ -129,6 +135,7 @@ class Server {
   static bool watches_ring(const Client& client) { return client.watch.enable && client.watch.shm; }
 
   EventLoop& loop_;
+  EventLoop::HookId end_of_event_ = 0;
   SocketConfig config_;
   std::string release_;
   CommandHandler on_command_;
@@ -138,6 +145,7 @@ class Server {
   bool owns_path_ = false;
   ClientId next_id_ = 1;
   std::unordered_map<ClientId, std::unique_ptr<Client>> clients_;
+  std::uint64_t event_serial_ = 1;  // counts ends of events
   std::vector<ClientId> dead_;
   std::vector<ClientId> pending_;
   std::optional<protocol::SampleRingWriter> ring_;

@@ -1,0 +1,160 @@
+// Server on a real Unix socket in a temporary directory, driven by run_once in the test's own
+// thread: the command handler is the test's, so what a handler may observe (nothing written,
+// nobody freed before the end of the event) is checked from inside it.
+#include "daemon/server.hpp"
+
+#include <gtest/gtest.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <functional>
+#include <string>
+
+#include "accelcal/unique_fd.hpp"
+#include "common/temp_dir.hpp"
+#include "daemon/event_loop.hpp"
+#include "protocol/connection.hpp"
+
+namespace accelcal::daemon {
+namespace {
+
+using namespace std::chrono_literals;
+
+class ServerTest : public ::testing::Test {
+ protected:
+  ServerTest() {
+    config_.path = (dir_ / "accelcald.sock").string();
+    config_.queue_messages = 8;
+  }
+
+  Server& server() {
+    if (!server_)
+      server_.emplace(loop_, config_, "test", [this](ClientId id, const protocol::Command& c) {
+        ++commands_;
+        if (handler_)
+          handler_(id, c);
+      });
+    return *server_;
+  }
+
+  UniqueFd connect_raw() {
+    server();
+    UniqueFd fd(::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0));
+    sockaddr_un address{};
+    address.sun_family = AF_UNIX;
+    std::strncpy(address.sun_path, config_.path.c_str(), sizeof address.sun_path - 1);
+    EXPECT_EQ(::connect(fd.get(), reinterpret_cast<const sockaddr*>(&address), sizeof address), 0)
+        << std::strerror(errno);
+    return fd;
+  }
+
+  protocol::Connection connect() {
+    return protocol::Connection::adopt(connect_raw(), "test client");
+  }
+
+  // Turns the loop until `done` holds (at most ~2 s); returns whether it did.
+  bool pump_until(const std::function<bool()>& done) {
+    for (int i = 0; i < 200; ++i) {
+      if (done())  // once: `done` may consume what it waits for
+        return true;
+      loop_.run_once(10);
+    }
+    return false;
+  }
+
+  static void send_all(int fd, const std::string& text) {
+    ASSERT_EQ(::send(fd, text.data(), text.size(), MSG_NOSIGNAL),
+              static_cast<ssize_t>(text.size()));
+  }
+
+  accelcal::test::TempDir dir_{"accelcal-server"};
+  EventLoop loop_;
+  SocketConfig config_;
+  std::optional<Server> server_;
+  std::function<void(ClientId, const protocol::Command&)> handler_;
+  int commands_ = 0;
+};
+
+TEST_F(ServerTest, RepliesQueuedByAHandlerAreWrittenAtTheEndOfTheEvent) {
+  auto client = connect();
+  ASSERT_TRUE(pump_until([&] { return server().client_count() == 1; }));
+  ASSERT_TRUE(client.read_until<protocol::Version>(1s));
+  ssize_t seen_inside = 0;
+  handler_ = [&](ClientId id, const protocol::Command&) {
+    server().send(id, protocol::ErrorMessage{"reply"});
+    server().broadcast(protocol::ErrorMessage{"to watchers"});
+    std::array<char, 64> buffer{};
+    seen_inside = ::recv(client.fd(), buffer.data(), buffer.size(), MSG_DONTWAIT);
+  };
+  client.send_line("?STATUS;\n");
+  ASSERT_TRUE(pump_until([&] { return commands_ == 1; }));
+  EXPECT_EQ(seen_inside, -1) << "the reply was written inside the handler";
+  const auto reply = client.read_until<protocol::ErrorMessage>(1s);
+  ASSERT_TRUE(reply);
+  EXPECT_EQ(reply->message, "reply");
+}
+
+// Issue 15 item 1: a client that sends a command and closes at once was freed while its own
+// command was being handled (the reply's failed write closed and reaped it inside send()).
+TEST_F(ServerTest, ClientClosingRightAfterItsCommandIsForgottenOnlyAfterTheEvent) {
+  int count_inside = -1;
+  handler_ = [&](ClientId id, const protocol::Command&) {
+    server().send(id, protocol::ErrorMessage{"reply"});
+    server().broadcast(protocol::ErrorMessage{"to watchers"});
+    server().send(id, protocol::ErrorMessage{"second reply"});
+    count_inside = server().client_count();
+  };
+  for (int round = 0; round < 20; ++round) {
+    {
+      UniqueFd fd = connect_raw();
+      ASSERT_TRUE(pump_until([&] { return server().client_count() == 1; }));  // greeted
+      send_all(fd.get(), "?STATUS;\n");
+    }  // closed at once: the command and the EOF arrive in one event
+    ASSERT_TRUE(pump_until([&] { return commands_ == round + 1 && server().client_count() == 0; }))
+        << "round " << round;
+    EXPECT_EQ(count_inside, 1) << "the client was closed and reaped inside the handler";
+  }
+  // The server goes on serving.
+  handler_ = [&](ClientId id, const protocol::Command&) {
+    server().send(id, protocol::ErrorMessage{"still here"});
+  };
+  auto client = connect();
+  client.send_line("?STATUS;\n");
+  std::optional<protocol::ErrorMessage> reply;
+  ASSERT_TRUE(pump_until(
+      [&] { return (reply = client.read_until<protocol::ErrorMessage>(20ms)).has_value(); }));
+  EXPECT_EQ(reply->message, "still here");
+}
+
+// Issue 15 item 1, second path: a client that pipelines commands without reading fills its
+// queue; it is closed for that, and reaped only after the event that closed it.
+TEST_F(ServerTest, ClientThatDoesNotReadItsRepliesIsClosedForAFullQueue) {
+  const std::string big(4000, 'x');
+  handler_ = [&](ClientId id, const protocol::Command&) {
+    server().send(id, protocol::ErrorMessage{big});
+  };
+  auto reader = connect();
+  UniqueFd stalled = connect_raw();
+  const int small = 4096;
+  ::setsockopt(stalled.get(), SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+  ASSERT_TRUE(pump_until([&] { return server().client_count() == 2; }));
+  std::string pipelined;
+  for (int i = 0; i < 2000; ++i)
+    pipelined += "?POLL;\n";
+  send_all(stalled.get(), pipelined);
+  ASSERT_TRUE(pump_until([&] { return commands_ > 0 && server().client_count() == 1; }));
+  // The other client is served as before.
+  reader.send_line("?POLL;\n");
+  std::optional<protocol::ErrorMessage> reply;
+  ASSERT_TRUE(pump_until(
+      [&] { return (reply = reader.read_until<protocol::ErrorMessage>(20ms)).has_value(); }));
+  EXPECT_EQ(reply->message.size(), big.size());
+}
+
+}  // namespace
+}  // namespace accelcal::daemon
