@@ -7,6 +7,7 @@
 #include <set>
 
 #include "accelcal/error.hpp"
+#include "accelcal/json_text.hpp"
 #include "io/format_error.hpp"
 #include "io/json_fields.hpp"
 
@@ -236,19 +237,6 @@ SensorIdentity read_sensor(const json& j, const Place& place) {
   return s;
 }
 
-// "[json.exception.parse_error.101] parse error at line 2, column 5: syntax error ..." -> the
-// part after the position, since we print the position ourselves.
-std::string parse_reason(const std::string& what) {
-  const auto at = what.find("column ");
-  if (at != std::string::npos) {
-    const auto colon = what.find(": ", at);
-    if (colon != std::string::npos)
-      return what.substr(colon + 2);
-  }
-  const auto bracket = what.find("] ");
-  return bracket != std::string::npos ? what.substr(bracket + 2) : what;
-}
-
 // Pretty-printing with numeric arrays kept on one line ("[1.0, 0.0, 0.0]"), so a matrix reads
 // as rows and a 9x9 covariance stays nine lines.
 bool is_flat(const ordered_json& v) {
@@ -393,10 +381,10 @@ Calibration parse_calibration(std::string_view text, const std::string& source) 
     throw FormatError(source, "", "empty file (expected a calibration JSON object)");
   json j;
   try {
-    j = json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
-    // e.byte is the 1-based offset of the last character read: turn it into line:column.
-    const std::size_t offset = std::min<std::size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
+    j = parse_json_text(text);
+  } catch (const JsonTextError& e) {
+    // Turn the byte offset into line:column.
+    const std::size_t offset = e.offset();
     std::size_t line = 1;
     std::size_t line_start = 0;
     for (std::size_t i = 0; i < offset; ++i) {
@@ -405,8 +393,7 @@ Calibration parse_calibration(std::string_view text, const std::string& source) 
         line_start = i + 1;
       }
     }
-    throw FormatError(source, line, offset - line_start + 1,
-                      "invalid JSON: " + parse_reason(e.what()));
+    throw FormatError(source, line, offset - line_start + 1, "invalid JSON: " + e.reason());
   }
   return calibration_from_json(j, source);
 }

@@ -3,10 +3,14 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdint>
 #include <iterator>
+#include <limits>
 #include <type_traits>
+#include <utility>
 
 #include "accelcal/error.hpp"
+#include "accelcal/json_text.hpp"
 
 namespace accelcal::protocol {
 
@@ -99,17 +103,36 @@ json to_json(const ErrorMessage& m) {
   return {{"class", "ERROR"}, {"message", m.message}};
 }
 
-// Field access that names the class and field in its error.
+// Field access that names the class and field in its error. Numbers are checked against the
+// range of the field's own type: nlohmann's get<int> of 4294967297 would silently give 1.
 template <typename T>
 T field(const json& j, const char* cls, const char* key) {
   const auto it = j.find(key);
   if (it == j.end())
     throw Error(fmt::format("{} field '{}'", cls, key), "missing");
-  try {
-    return it->get<T>();
-  } catch (const json::exception& e) {
-    throw Error(fmt::format("{} field '{}'", cls, key),
-                fmt::format("wrong type ({})", it->type_name()));
+  const auto wrong = [&](const std::string& what) {
+    return Error(fmt::format("{} field '{}'", cls, key), what);
+  };
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    if (it->is_number_unsigned()) {
+      const auto u = it->template get<std::uint64_t>();
+      if (u > static_cast<std::uint64_t>(std::numeric_limits<T>::max()))
+        throw wrong(fmt::format("{} is out of range", u));
+      return static_cast<T>(u);
+    }
+    if (it->is_number_integer()) {
+      const auto v = it->template get<std::int64_t>();
+      if (!std::in_range<T>(v))
+        throw wrong(fmt::format("{} is out of range", v));
+      return static_cast<T>(v);
+    }
+    throw wrong(fmt::format("wrong type ({}, expected an integer)", it->type_name()));
+  } else {
+    try {
+      return it->template get<T>();
+    } catch (const json::exception&) {
+      throw wrong(fmt::format("wrong type ({})", it->type_name()));
+    }
   }
 }
 
@@ -123,7 +146,11 @@ std::optional<T> optional_field(const json& j, const char* cls, const char* key)
 Sample sample_from(const json& j) {
   Sample s;
   s.seq = field<std::uint64_t>(j, "SAMPLE", "seq");
-  s.t_mono_ns = std::llround(field<double>(j, "SAMPLE", "t_mono") * 1e9);
+  // A monotonic time in seconds that fits in int64 nanoseconds (292 years).
+  const double t_mono = field<double>(j, "SAMPLE", "t_mono");
+  if (!(t_mono >= 0.0 && t_mono < 9.2e9))
+    throw Error("SAMPLE field 't_mono'", fmt::format("{} s is out of range", t_mono));
+  s.t_mono_ns = std::llround(t_mono * 1e9);
   s.time_unix_s = field<double>(j, "SAMPLE", "time");
   s.acc_mps2 = field<Vector3>(j, "SAMPLE", "acc");
   s.raw_g = optional_field<Vector3>(j, "SAMPLE", "raw");
@@ -211,9 +238,9 @@ Message decode(std::string_view line) {
     line.remove_suffix(1);
   json j;
   try {
-    j = json::parse(line);
-  } catch (const json::parse_error& e) {
-    throw Error(fmt::format("column {}", e.byte), "malformed JSON");
+    j = parse_json_text(line);
+  } catch (const JsonTextError& e) {
+    throw Error(fmt::format("column {}", e.offset() + 1), "malformed JSON: " + e.reason());
   }
   if (!j.is_object())
     throw Error("column 1", "expected a JSON object");

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "accelcal/error.hpp"
+#include "accelcal/json_text.hpp"
 
 namespace accelcal::protocol {
 
@@ -28,9 +29,10 @@ bool is_name_char(char c) {
 Watch parse_watch(std::string_view body, std::size_t column) {
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(body);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw Error(fmt::format("column {}", column + e.byte - 1), "malformed JSON in ?WATCH");
+    j = parse_json_text(body);
+  } catch (const JsonTextError& e) {
+    throw Error(fmt::format("column {}", column + e.offset()),
+                "malformed JSON in ?WATCH: " + e.reason());
   }
   if (!j.is_object())
     throw Error(fmt::format("column {}", column), "?WATCH= expects a JSON object");

@@ -177,7 +177,11 @@ std::optional<Message> Connection::read(std::chrono::milliseconds timeout) {
       if (newline != std::string::npos) {
         const std::string line = buffer_.substr(0, newline);
         buffer_.erase(0, newline + 1);
-        return decode(line);
+        try {
+          return decode(line);
+        } catch (const Error& e) {
+          throw Error(path_, std::string("malformed line from accelcald: ") + e.what());
+        }
       }
     }
     if (!fill(deadline))

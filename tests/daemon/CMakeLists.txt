@@ -2,7 +2,8 @@
 # clients (lib/protocol's Connection, accelctl). Each test runs its own daemon in a temp dir
 # with a unique socket; every wait is bounded.
 add_executable(test_daemon daemon_process.cpp test_protocol_session.cpp test_calibration_flow.cpp
-               test_robustness.cpp test_ring_watch.cpp test_python_client.cpp)
+               test_robustness.cpp test_ring_watch.cpp test_python_client.cpp
+               test_hostile_input.cpp)
 target_link_libraries(test_daemon PRIVATE accelcal::protocol accelcal::io accelcal::sim
                       accelcal::calib accelcal_test_common accelcal_warnings GTest::gtest_main)
 target_compile_definitions(test_daemon PRIVATE

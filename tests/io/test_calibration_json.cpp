@@ -201,5 +201,26 @@ TEST(CalibrationJson, OnlyTheCoreFieldsAreRequired) {
   EXPECT_TRUE(c.orientations.empty());
 }
 
+TEST(CalibrationJson, NumberNoDoubleHoldsIsAFormatErrorWithLineAndColumn) {
+  std::string text = calibration_to_text(testing::full_calibration());
+  const auto at = text.find("-8.1e-06");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 8, "1e400");
+  std::size_t line = 1;
+  for (std::size_t i = 0; i < at; ++i)
+    line += text[i] == '\n';
+  std::string msg;
+  try {
+    parse_calibration(text, "cal.json");
+  } catch (const FormatError& e) {
+    msg = e.what();
+    EXPECT_EQ(e.line(), line);
+  } catch (const std::exception& e) {
+    FAIL() << "escaped as a foreign exception: " << e.what();
+  }
+  EXPECT_EQ(msg.rfind("cal.json:" + std::to_string(line) + ":", 0), 0u) << msg;
+  EXPECT_NE(msg.find("number overflow"), std::string::npos) << msg;
+}
+
 }  // namespace
 }  // namespace accelcal::io

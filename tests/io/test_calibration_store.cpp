@@ -100,5 +100,18 @@ TEST(CalibrationStore, AHistoryEntryThatDoesNotLoadIsReportedAndNotRestored) {
   EXPECT_EQ(test::slurp(store.current_path()), before);
 }
 
+TEST(CalibrationStore, StoredFileWithANumberNoDoubleHoldsIsMovedAside) {
+  test::TempDir dir;
+  CalibrationStore store(dir.path());
+  std::string text = calibration_to_text(numbered(2));
+  text.replace(text.find("\"bias\": ["), 9, "\"bias\": [1e400, ");
+  test::spit(store.current_path(), text);
+  const auto r = store.load();
+  EXPECT_FALSE(r.calibration.has_value());
+  EXPECT_NE(r.error.find("number overflow"), std::string::npos) << r.error;
+  EXPECT_FALSE(std::filesystem::exists(store.current_path()));
+  EXPECT_EQ(test::slurp(r.moved_aside_to), text);
+}
+
 }  // namespace
 }  // namespace accelcal::io

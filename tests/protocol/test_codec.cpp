@@ -104,5 +104,45 @@ TEST(BinarySample, RecordMatchesTheDocumentedLayout) {
   EXPECT_FALSE(from_binary(bytes));
 }
 
+TEST(Codec, DecodeOfANumberNoDoubleHoldsIsTheProjectsError) {
+  const std::string line =
+      R"({"class":"STATUS","state":"idle","sensor":"ok","sensor_kind":"sim","calibrated":true,)"
+      R"("rate_hz":1e400,"samples":1,"sensor_errors":0,"sensor_resets":0,"clients":1})";
+  try {
+    decode(line);
+    FAIL() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("malformed JSON"), std::string::npos) << e.what();
+    // 1e400 takes columns 96 to 100: the error points at its last character.
+    EXPECT_NE(std::string(e.what()).find("column 100"), std::string::npos) << e.what();
+  } catch (const std::exception& e) {
+    FAIL() << "escaped as a foreign exception: " << e.what();
+  }
+}
+
+TEST(Codec, DecodeChecksIntegersInTheirOwnType) {
+  // clients is an int: 4294967297 must not become 1.
+  const std::string status =
+      R"({"class":"STATUS","state":"idle","sensor":"ok","sensor_kind":"sim","calibrated":true,)"
+      R"("rate_hz":100,"samples":1,"sensor_errors":0,"sensor_resets":0,"clients":)";
+  EXPECT_EQ(std::get<Status>(decode(status + "2}")).clients, 2);
+  for (const char* bad : {"4294967297}", "-4294967297}", "1.5}", "true}"}) {
+    try {
+      decode(status + bad);
+      ADD_FAILURE() << "accepted clients " << bad;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("STATUS field 'clients'"), std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_THROW(
+      decode(R"({"class":"SAMPLE_RING","capacity":4294967296,"record_size":64,"bytes":1})"), Error);
+  EXPECT_THROW(decode(R"({"class":"OVERFLOW","dropped":-1,"total_dropped":1})"), Error);
+  // A time whose nanoseconds do not fit in 64 bits.
+  EXPECT_THROW(decode(R"({"class":"SAMPLE","seq":1,"t_mono":1e300,"time":0,"acc":[0,0,0],)"
+                      R"("calibrated":false})"),
+               Error);
+}
+
 }  // namespace
 }  // namespace accelcal::protocol

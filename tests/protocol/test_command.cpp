@@ -52,5 +52,26 @@ TEST(Command, MistakesNameTheColumn) {
   EXPECT_NE(message("?WATCH={oops").find("malformed JSON"), std::string::npos);
 }
 
+// nlohmann reports 1e400 as out_of_range, not parse_error: it used to escape the parser and stop
+// the daemon ("critical: internal error"). It must be the project's own error, with a column.
+TEST(Command, WatchWithANumberNoDoubleHoldsIsAnErrorWithItsColumn) {
+  for (const char* line : {R"(?WATCH={"enable":1e400};)", R"(?WATCH={"enable":-1e400};)",
+                           R"(?WATCH={"raw":true,"enable":1E+999};)"}) {
+    try {
+      parse_command(line);
+      ADD_FAILURE() << "accepted " << line;
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("malformed JSON in ?WATCH"), std::string::npos) << what;
+      EXPECT_NE(what.find("overflow"), std::string::npos) << what;
+      EXPECT_EQ(what.rfind("column ", 0), 0u) << what;
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "escaped as a foreign exception: " << e.what();
+    }
+  }
+  // A huge integer is no bool either: refused as such, not wrapped.
+  EXPECT_THROW(parse_command(R"(?WATCH={"enable":18446744073709551616};)"), Error);
+}
+
 }  // namespace
 }  // namespace accelcal::protocol

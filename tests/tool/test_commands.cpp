@@ -87,5 +87,24 @@ TEST(ToolApply, RefusesSamplesInOtherUnitsThanTheCalibration) {
   EXPECT_NE(r.err.find("samples are in g"), std::string::npos) << r.err;
 }
 
+TEST(ToolApply, CalibrationWithANumberNoDoubleHoldsExitsTwoNamingTheLine) {
+  Scratch s;
+  ASSERT_EQ(
+      s.run({"simulate", "--truth-out", (s / "t.json").string(), "-o", (s / "in.csv").string()})
+          .exit_code,
+      0);
+  std::string text = slurp(s / "t.json");
+  const auto at = text.find("\"bias\": [");
+  ASSERT_NE(at, std::string::npos);
+  text.insert(at + 9, "1e400, ");
+  spit(s / "t.json", text);
+  const ToolRun r = s.run({"apply", "-c", (s / "t.json").string(), (s / "in.csv").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find((s / "t.json").string() + ":"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("number overflow"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty());
+}
+
 }  // namespace
 }  // namespace accelcal::tool::testing
