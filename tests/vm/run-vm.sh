@@ -95,6 +95,11 @@ results=$build_dir/vm-results/$name
 rm -rf "$results"
 mkdir -p "$results"
 job=$results/job.sh
+# What the guest's /init reads from the share (paths in files, so spaces are fine): where the
+# share is on the host, and the host folders to keep visible over the guest's /tmp tmpfs.
+printf '%s\n' "$results" > "$results/results-path"
+printf '%s\n' "$source_dir" "$build_dir" "$cache" "$(dirname "$gpio_sim_ko")" > "$results/keep-paths"
+case $results in *$'\n'*) fail "the build directory's path contains a newline" ;; esac
 {
   echo "#!/bin/sh"
   echo "export PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin"
@@ -127,7 +132,7 @@ timeout --foreground -k 10 "$timeout_s" qemu-system-x86_64 \
   -nodefaults -no-reboot -display none -monitor none \
   -chardev stdio,id=console,signal=off -serial chardev:console \
   -kernel "$kernel" -initrd "$initramfs" \
-  -append "console=ttyS0 quiet loglevel=4 panic=-1 rdinit=/init accelcal.job=$job" \
+  -append "console=ttyS0 quiet loglevel=4 panic=-1 rdinit=/init" \
   -virtfs local,path=/,mount_tag=hostroot,security_model=none,readonly=on,multidevs=remap \
   -virtfs "local,path=$results,mount_tag=results,security_model=none,multidevs=remap" \
   < /dev/null 2>&1 | tee "$console" | sed -u "s/^/[vm:$name] /" >&2
