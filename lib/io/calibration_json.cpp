@@ -371,8 +371,12 @@ Calibration calibration_from_json(const json& j, const std::string& source) {
 }
 
 std::string calibration_to_text(const Calibration& cal) {
+  return json_to_text(calibration_to_json(cal));
+}
+
+std::string json_to_text(const ordered_json& document) {
   std::string out;
-  pretty(calibration_to_json(cal), 0, out);
+  pretty(document, 0, out);
   return out + "\n";
 }
 

@@ -25,6 +25,8 @@ Calibration calibration_from_json(const nlohmann::json& j, const std::string& so
 
 // Pretty-printed JSON (2-space indent) ending in a newline: the file's exact content.
 std::string calibration_to_text(const Calibration& cal);
+// The same printer for a document built from calibration_to_json plus more (e.g. `gyro`).
+std::string json_to_text(const nlohmann::ordered_json& document);
 
 // Parses and validates a whole document. A syntax error gives "source:line:column: invalid
 // JSON: ..." (io::FormatError with line() and column() set).

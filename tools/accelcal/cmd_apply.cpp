@@ -1,4 +1,5 @@
-// accelcal apply: a recording corrected with a calibration, as CSV in m/s^2.
+// accelcal apply: a recording corrected with a calibration, as CSV in m/s^2 (and the gyro's
+// rates in rad/s, when both the recording and the calibration have a gyro).
 #include <fmt/format.h>
 
 #include <fstream>
@@ -10,6 +11,7 @@
 #include "command.hpp"
 #include "io/calibration_file.hpp"
 #include "io/format_error.hpp"
+#include "io/gyro_calibration_json.hpp"
 #include "io/sample_reader.hpp"
 #include "io/sample_writer.hpp"
 
@@ -20,6 +22,7 @@ struct ApplyArgs {
   std::string calibration;
   std::string input;
   std::string output;
+  std::string gyro_file;
 };
 
 int run_apply(const ApplyArgs& a) {
@@ -32,6 +35,14 @@ int run_apply(const ApplyArgs& a) {
                     a.calibration, to_string(cal.input_units)));
   }
   const calib::Corrector corrector(cal);
+  const auto gyro = io::load_gyro_calibration(a.calibration);
+  Input in{std::move(file), cal.input_units, ""};
+  const std::vector<Eigen::Vector3d> rates = read_gyro(in, a.gyro_file);
+  if (!rates.empty() && !gyro) {
+    throw io::FormatError(a.calibration, "gyro",
+                          "the samples have gyro rates but the calibration has no gyro object "
+                          "(solve it with the gyro)");
+  }
   std::ofstream out_file;
   if (!a.output.empty()) {
     out_file.open(a.output, std::ios::binary | std::ios::trunc);
@@ -40,13 +51,19 @@ int run_apply(const ApplyArgs& a) {
   }
   std::ostream& out = a.output.empty() ? std::cout : out_file;
   io::SampleWriterOptions wopt;
-  wopt.with_temperature = file.has_temperature;
+  wopt.with_temperature = in.file.has_temperature;
+  wopt.with_gyro = !rates.empty();
   wopt.units = InputUnits::kMps2;
-  wopt.comment = "corrected with " + a.calibration + " (a = M (p - b), m/s^2)";
+  wopt.comment = "corrected with " + a.calibration + " (a = M (p - b), m/s^2" +
+                 (rates.empty() ? ")" : "; w = Mg (r - bg), rad/s)");
   io::SampleWriter writer(out, wopt);
-  for (Sample& s : file.samples) {
+  for (std::size_t i = 0; i < in.file.samples.size(); ++i) {
+    Sample& s = in.file.samples[i];
     s.v = corrector.apply(s.v);
-    writer.write(s);
+    if (rates.empty())
+      writer.write(s);
+    else
+      writer.write(s, gyro->apply(rates[i]));
   }
   writer.flush();
   if (!out)
@@ -62,6 +79,8 @@ const bool registered = register_command({
       sub.add_option("-c,--calibration", a->calibration, "calibration JSON")->required();
       sub.add_option("FILE", a->input, "samples, or - for stdin")->required();
       sub.add_option("-o,--output", a->output, "write here instead of stdout");
+      sub.add_option("--gyro", a->gyro_file,
+                     "the gyro's rates (t gx gy gz, FILE's time stamps) to correct as well");
       return [a] { return run_reporting_bad_input([&] { return run_apply(*a); }); };
     },
 });

@@ -125,6 +125,69 @@ Input read_input(const std::string& path, const std::string& units_name) {
   return in;
 }
 
+std::vector<Eigen::Vector3d> read_gyro(const Input& input, const std::string& gyro_path) {
+  const io::SampleFile& acc = input.file;
+  if (gyro_path.empty())
+    return acc.gyro;
+  if (!acc.gyro.empty()) {
+    throw io::FormatError("--gyro", "", acc.source + " has gyro columns already; give them once");
+  }
+  const io::SampleFile g = io::read_samples(gyro_path);
+  if (!g.gyro.empty() || g.has_temperature) {
+    throw io::FormatError(g.source, g.lines.front(), 0,
+                          "expected 4 columns (t, gx, gy, gz) in a gyro file");
+  }
+  if (g.samples.size() != acc.samples.size()) {
+    throw io::FormatError(g.source, "",
+                          fmt::format("{} rate samples for {} accelerometer samples in {}: the "
+                                      "two files must share their time stamps row by row",
+                                      g.samples.size(), acc.samples.size(), acc.source));
+  }
+  std::vector<Eigen::Vector3d> rates;
+  rates.reserve(g.samples.size());
+  for (std::size_t i = 0; i < g.samples.size(); ++i) {
+    const double ta = acc.samples[i].t_s, tg = g.samples[i].t_s;
+    if (std::abs(ta - tg) > 1e-9 * std::max(1.0, std::abs(ta))) {
+      throw io::FormatError(g.source, g.lines[i], 1,
+                            fmt::format("time {} s differs from the accelerometer's {} s ({} "
+                                        "line {})",
+                                        tg, ta, acc.source, acc.lines[i]));
+    }
+    rates.push_back(g.samples[i].v);
+  }
+  return rates;
+}
+
+GyroUnits gyro_units_for(const std::vector<Eigen::Vector3d>& rates, const std::string& name,
+                         std::string& origin) {
+  if (!name.empty()) {
+    const auto units = gyro_units_from_string(name);
+    if (!units) {
+      throw io::FormatError("--gyro-units", "",
+                            "unknown units '" + name + "' (rad/s, deg/s, counts or raw)");
+    }
+    origin = "--gyro-units";
+    return *units;
+  }
+  origin = "guessed from the magnitudes; say --gyro-units to be sure";
+  std::vector<double> mags;
+  bool any_negative = false;
+  const std::size_t step = std::max<std::size_t>(1, rates.size() / 2000);
+  for (std::size_t i = 0; i < rates.size(); i += step) {
+    mags.push_back(rates[i].cwiseAbs().maxCoeff());
+    any_negative = any_negative || (rates[i].array() < 0.0).any();
+  }
+  std::nth_element(mags.begin(), mags.begin() + static_cast<long>(mags.size() / 2), mags.end());
+  const double median = mags[mags.size() / 2];
+  // At rest or turning by hand: under ~10 rad/s, under ~600 deg/s; offset-binary counts sit
+  // near 32768 and are never negative.
+  if (!any_negative && median > 1000.0)
+    return GyroUnits::kRaw;
+  if (median > 50.0)
+    return GyroUnits::kCounts;
+  return median > 1.0 ? GyroUnits::kDegPerS : GyroUnits::kRadPerS;
+}
+
 Detection detect(const Input& input, const DetectionOptions& options) {
   calib::OrientationSetOptions set_options;
   set_options.max_angle_deg = options.max_angle_deg;

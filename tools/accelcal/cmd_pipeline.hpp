@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "accelcal/calibration.hpp"
+#include "accelcal/gyro_calibration.hpp"
 #include "accelcal/segment.hpp"
 #include "calib/orientation_set.hpp"
 #include "calib/static_detector.hpp"
@@ -33,6 +34,17 @@ Input read_input(const std::string& path, const std::string& units_name);
 
 // Parses a --units value; throws io::FormatError naming the option.
 InputUnits parse_units(const std::string& name);
+
+// The gyro's rates for `input`'s samples: its own columns (t ax ay az gx gy gz), or `gyro_path`
+// (t gx gy gz, the same time stamps row by row, as IMU-TK's xsens_gyro.mat). Empty when there is
+// neither. Throws io::FormatError for a file whose rows or times do not match (naming the line),
+// or gyro columns given twice.
+std::vector<Eigen::Vector3d> read_gyro(const Input& input, const std::string& gyro_path);
+
+// The gyro's units: `name` (--gyro-units) when given, else a guess from the magnitudes;
+// `origin` says which. Throws io::FormatError for an unknown name.
+GyroUnits gyro_units_for(const std::vector<Eigen::Vector3d>& rates, const std::string& name,
+                         std::string& origin);
 
 struct DetectionOptions {
   calib::DetectorOptions detector;

@@ -7,12 +7,15 @@
 
 #include "accelcal/gravity.hpp"
 #include "calib/error_metric.hpp"
+#include "calib/gyro_calibration.hpp"
 #include "calib/solver.hpp"
 #include "cmd_pipeline.hpp"
 #include "command.hpp"
+#include "io/atomic_file.hpp"
 #include "io/calibration_file.hpp"
 #include "io/calibration_json.hpp"
 #include "io/format_error.hpp"
+#include "io/gyro_calibration_json.hpp"
 #include "io/utc_time.hpp"
 
 namespace accelcal::tool {
@@ -30,8 +33,55 @@ struct SolveArgs {
   std::string output;  // empty: stdout
   bool quiet = false;
   bool emit_rejected = false;
-  std::string truth;  // a true calibration (accelcal simulate --truth-out) to compare with
+  std::string truth;       // a true calibration (accelcal simulate --truth-out) to compare with
+  std::string gyro_file;   // t gx gy gz, same time stamps (else the input's gyro columns)
+  std::string gyro_units;  // empty: a guess
+  int gyro_range_dps = 250;
 };
+
+// The gyro, when the input has one: bias, scale and misalignment from the same holds, in the
+// frame of the accelerometer calibration just solved.
+std::optional<calib::GyroSolveResult> solve_gyro_for(const SolveArgs& a, const Input& in,
+                                                     const Detection& d, const Calibration& acc,
+                                                     bool quiet) {
+  const std::vector<Eigen::Vector3d> rates = read_gyro(in, a.gyro_file);
+  if (rates.empty())
+    return std::nullopt;
+  std::string origin;
+  calib::GyroSolverOptions o;
+  o.units = gyro_units_for(rates, a.gyro_units, origin);
+  o.range_dps = a.gyro_range_dps;
+  if (o.units == GyroUnits::kCounts && calib::nominal_gyro_scale(o.units, o.range_dps) == 0.0) {
+    throw io::FormatError("--gyro-range", "",
+                          fmt::format("{}: expected 250, 500, 1000 or 2000", a.gyro_range_dps));
+  }
+  std::vector<double> t;
+  t.reserve(in.file.samples.size());
+  for (const Sample& s : in.file.samples)
+    t.push_back(s.t_s);
+  std::vector<calib::GyroHold> holds;
+  for (const Segment& seg : d.segments) {
+    const auto first = static_cast<std::size_t>(seg.first_index);
+    holds.push_back(calib::make_gyro_hold(in.file.samples, first, first + seg.count - 1, acc));
+  }
+  calib::GyroSolveResult r = calib::solve_gyro(t, rates, holds, o);
+  if (!quiet) {
+    const GyroCalibration& g = r.calibration;
+    std::cerr << fmt::format(
+        "gyro: units {} ({}), {} holds, {} of {} turns used; residual {:.3f} deg rms, max "
+        "{:.3f} deg (nominal {:.2f} deg); bias std {:.4f} deg/s, hold-to-hold spread {:.4f} "
+        "deg/s\n",
+        to_string(o.units), origin, g.holds.size(), g.quality.pairs, g.pairs.size(),
+        g.quality.residual_rms_deg, g.quality.residual_max_deg, g.quality.uncalibrated_rms_deg,
+        g.quality.bias_std_dps, g.quality.bias_spread_dps);
+    for (std::size_t i = 0; i < g.pairs.size(); ++i) {
+      if (g.pairs[i].rejected)
+        std::cerr << fmt::format("  turn {}: rejected: {}\n", i + 1, g.pairs[i].reject_reason);
+    }
+    std::cerr << (r.accepted ? "gyro accepted\n" : "gyro rejected: " + r.reason + "\n");
+  }
+  return r;
+}
 
 double local_gravity(const SolveArgs& a) {
   if (a.gravity) {
@@ -118,6 +168,7 @@ int run_solve(const SolveArgs& a) {
 
   if (!a.quiet)
     print_summary(in, d, r, sopt.gravity_mps2, a.max_angle_deg);
+  const auto gyro = solve_gyro_for(a, in, d, cal, a.quiet);
   if (!a.truth.empty()) {
     const Calibration truth = io::load_calibration(a.truth);
     if (truth.input_units != cal.input_units) {
@@ -131,16 +182,21 @@ int run_solve(const SolveArgs& a) {
         "(predicted {:.3f} mg)\n",
         a.truth, calib::achieved_rms_error_mg(cal, truth), cal.quality.predicted_rms_error_mg);
   }
-  if (!r.accepted && !a.emit_rejected) {
-    std::cerr << "accelcal: " << in.file.source << ": no acceptable calibration: " << r.reason
-              << '\n';
+  const bool accepted = r.accepted && (!gyro || gyro->accepted);
+  if (!accepted && !a.emit_rejected) {
+    std::cerr << "accelcal: " << in.file.source << ": no acceptable calibration: "
+              << (r.accepted ? "gyro: " + gyro->reason : r.reason) << '\n';
     return kExitRejected;
   }
+  nlohmann::ordered_json doc = io::calibration_to_json(cal);
+  if (gyro)
+    doc["gyro"] = io::gyro_calibration_to_json(gyro->calibration);
+  const std::string text = io::json_to_text(doc);
   if (a.output.empty())
-    std::cout << io::calibration_to_text(cal) << std::flush;
+    std::cout << text << std::flush;
   else
-    io::save_calibration(a.output, cal);
-  return r.accepted ? kExitOk : kExitRejected;
+    io::write_file_atomically(a.output, text);
+  return accepted ? kExitOk : kExitRejected;
 }
 
 const bool registered = register_command({
@@ -148,7 +204,8 @@ const bool registered = register_command({
     "Solve a calibration from a recording: JSON on stdout, a summary on stderr",
     [](CLI::App& sub) -> std::function<int()> {
       auto a = std::make_shared<SolveArgs>();
-      sub.add_option("FILE", a->input, "samples: t ax ay az [temp] per line, or - for stdin")
+      sub.add_option("FILE", a->input,
+                     "samples: t ax ay az [gx gy gz] [temp] per line, or - for stdin")
           ->required();
       sub.add_option("--model", a->model, "auto (default), paper, bias-scale or full");
       sub.add_option("--units", a->units,
@@ -168,6 +225,13 @@ const bool registered = register_command({
                      "write the calibration to this file (atomically) instead of stdout");
       sub.add_option("--truth", a->truth,
                      "a true calibration (simulate --truth-out): print the achieved error");
+      sub.add_option("--gyro", a->gyro_file,
+                     "the gyro's rates: t gx gy gz per line, the same time stamps as FILE "
+                     "(else FILE's columns t ax ay az gx gy gz [temp], if it has them)");
+      sub.add_option("--gyro-units", a->gyro_units,
+                     "rad/s, deg/s, counts or raw (default: a guess from the magnitudes)");
+      sub.add_option("--gyro-range", a->gyro_range_dps,
+                     "gyro full-scale range in deg/s for --gyro-units counts (default 250)");
       sub.add_flag("-q,--quiet", a->quiet, "no summary on stderr");
       sub.add_flag("--emit-rejected", a->emit_rejected,
                    "print the calibration even when the quality gate rejects it (exit 3)");
