@@ -6,6 +6,7 @@ add_library(accelcal_io STATIC
   calibration_json.cpp
   calibration_store.cpp
   format_error.cpp
+  gyro_calibration_json.cpp
   json_fields.cpp
   sample_reader.cpp
   sample_writer.cpp
