@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <exception>
 #include <filesystem>
 #include <iostream>
@@ -15,7 +16,11 @@
 
 namespace {
 constexpr const char* kDefaultConfig = "/etc/accelcal/accelcald.toml";
+// Exit statuses the unit does not restart (RestartPreventExitStatus=2 3): restarting cannot
+// fix a bad configuration, nor a device the service may not open (EPERM from the device
+// policy, EACCES from file permissions); the log says which and what to change.
 constexpr int kExitBadConfig = 2;
+constexpr int kExitDeviceRefused = 3;
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -83,6 +88,9 @@ int main(int argc, char** argv) {
   try {
     accelcal::daemon::Daemon daemon(std::move(config), {config_path, overrides});
     return daemon.run();
+  } catch (const accelcal::SystemError& e) {
+    spdlog::critical("{}", e.what());
+    return e.errnum() == EPERM || e.errnum() == EACCES ? kExitDeviceRefused : 1;
   } catch (const accelcal::Error& e) {
     spdlog::critical("{}", e.what());
     return 1;

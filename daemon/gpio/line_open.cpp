@@ -1,7 +1,6 @@
 #include "daemon/gpio/line_open.hpp"
 
 #include <dirent.h>
-#include <grp.h>
 #include <sys/stat.h>
 
 #include <fmt/format.h>
@@ -12,6 +11,7 @@
 #include <memory>
 #include <string_view>
 
+#include "accelcal/device_access.hpp"
 #include "accelcal/error.hpp"
 
 namespace accelcal::gpio {
@@ -45,27 +45,13 @@ std::string lines_summary(const Chip& chip) {
                      named.empty() ? " (none named)" : "; named:", named);
 }
 
-// The group that may open `path`, for "join group X".
-std::string group_of(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0)
-    return "";
-  const group* g = ::getgrgid(st.st_gid);
-  return g ? g->gr_name : std::to_string(st.st_gid);
-}
-
 Chip open_chip(const std::string& path, const std::string& where) {
   try {
     return Chip(path);
   } catch (const SystemError& e) {
-    if (e.errnum() == EACCES || e.errnum() == EPERM) {
-      const std::string group = group_of(path);
-      throw SystemError(where,
-                        fmt::format("permission denied opening {}: join the group '{}' that owns "
-                                    "it (usermod -aG {} <user>) or fix the udev rule",
-                                    path, group, group),
+    if (e.errnum() == EACCES || e.errnum() == EPERM)
+      throw SystemError(where, explain_device_refusal(e.errnum(), path, "char-gpiochip"),
                         e.errnum());
-    }
     throw SystemError(where, fmt::format("cannot open {}; {}", path, chips_summary()), e.errnum());
   }
 }
@@ -98,11 +84,9 @@ unsigned resolve_line(const Chip& chip, const LineAddress& address) {
         e.errnum());
   }
   if (e.errnum() == EACCES || e.errnum() == EPERM) {
-    const std::string group = group_of(info.path);
     throw SystemError(address.where,
-                      fmt::format("permission denied requesting {} line {}: join the group '{}' "
-                                  "(usermod -aG {} <user>)",
-                                  info.path, offset, group, group),
+                      fmt::format("requesting {} line {}: {}", info.path, offset,
+                                  explain_device_refusal(e.errnum(), info.path, "char-gpiochip")),
                       e.errnum());
   }
   throw SystemError(address.where, e.what(), e.errnum());

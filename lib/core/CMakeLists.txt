@@ -1,4 +1,9 @@
-add_library(accelcal_core STATIC error.cpp calibration.cpp gravity.cpp json_text.cpp)
+add_library(accelcal_core STATIC
+  calibration.cpp
+  device_access.cpp
+  error.cpp
+  gravity.cpp
+  json_text.cpp)
 add_library(accelcal::core ALIAS accelcal_core)
 target_include_directories(accelcal_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/lib/include>
                            $<INSTALL_INTERFACE:${ACCELCAL_INSTALL_INCLUDEDIR}>)

@@ -4,6 +4,7 @@
 
 #include <cerrno>
 
+#include "accelcal/device_access.hpp"
 #include "accelcal/error.hpp"
 #include "sensor/register_names.hpp"
 
@@ -67,10 +68,7 @@ std::string explain_open_errno(int errnum, std::string_view bus) {
           bus);
     case EACCES:
     case EPERM:
-      return fmt::format(
-          "permission denied on {}: add the user to group i2c (`sudo usermod -aG i2c $USER`, "
-          "then log in again) or run the daemon as its service user",
-          bus);
+      return explain_device_refusal(errnum, std::string(bus), "char-i2c");
     case ENODEV:
     case ENXIO:
       return fmt::format("{} exists but no adapter is behind it (driver unloaded?)", bus);

@@ -52,7 +52,15 @@ TEST(LinuxI2cBus, ARefusedDeviceIsClosedAgain) {
 }
 
 TEST(I2cErrors, ExplanationsPointAtTheCause) {
-  EXPECT_NE(explain_open_errno(EACCES, "/dev/i2c-1").find("group i2c"), std::string::npos);
+  // File permissions (EACCES) and a device policy (EPERM, systemd's DeviceAllow=) need
+  // different fixes: the group owning the node, or the unit's drop-in.
+  const std::string eacces = explain_open_errno(EACCES, "/dev/null");
+  EXPECT_NE(eacces.find("usermod -aG root"), std::string::npos) << eacces;  // /dev/null: root
+  EXPECT_EQ(eacces.find("DeviceAllow"), std::string::npos) << eacces;
+  const std::string eperm = explain_open_errno(EPERM, "/dev/i2c-0");
+  EXPECT_NE(eperm.find("DeviceAllow=char-i2c rw"), std::string::npos) << eperm;
+  EXPECT_NE(eperm.find("systemctl edit accelcald.service"), std::string::npos) << eperm;
+  EXPECT_EQ(eperm.find("usermod"), std::string::npos) << eperm;
   EXPECT_NE(explain_transfer_errno(ENXIO, 0x68).find("0x69"), std::string::npos);
   EXPECT_NE(explain_transfer_errno(EREMOTEIO, 0x69).find("AD0"), std::string::npos);
   EXPECT_NE(explain_transfer_errno(ETIMEDOUT, 0x68).find("timed out"), std::string::npos);
