@@ -2,6 +2,7 @@
 // keep working as the protocol grows.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -86,6 +87,32 @@ TEST_F(PythonClient, ReadsConsecutiveSamplesFromTheSharedMemoryRing) {
       EXPECT_EQ(samples[i].seq, samples[i - 1].seq + 1)
           << "the Python ring reader skipped or repeated";
     }
+  }
+}
+
+// The chip is gone from 1 simulated second on (0.05 s of wall time at x20) for good: the daemon
+// serves, but no sample comes. The client must say so within --timeout, on the socket and on
+// the ring alike, with status 1 and no Python traceback.
+TEST_F(PythonClient, SaysWhenNoSampleComesInsteadOfWaitingForever) {
+  DaemonProcess daemon(dir_.path(), fast_sim_config(dir_.path(), R"([[sim.fault]]
+kind = "disconnect"
+at_s = 1.0
+duration_s = 100000.0
+)"));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  const std::string socket = daemon.socket_path().string();
+  for (const std::vector<std::string>& mode :
+       {std::vector<std::string>{"--count", "100000"},
+        std::vector<std::string>{"--shm", "--count", "100000"}}) {
+    std::vector<std::string> args = mode;
+    args.insert(args.end(), {"--timeout", "1"});
+    const auto started = std::chrono::steady_clock::now();
+    const ProgramRun run = run_client(socket, args);
+    const auto took = std::chrono::steady_clock::now() - started;
+    EXPECT_EQ(run.exit_code, 1) << mode[0] << ": " << run.err;
+    EXPECT_EQ(run.err.find("Traceback"), std::string::npos) << run.err;
+    EXPECT_NE(run.err.find("for 1 s"), std::string::npos) << mode[0] << ": " << run.err;
+    EXPECT_LT(took, 20s) << mode[0] << " waited past its --timeout";
   }
 }
 

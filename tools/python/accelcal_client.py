@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """A minimal accelcald client using only the standard library (docs/protocol.md).
 
     tools/python/accelcal_client.py --socket /run/accelcald/accelcald.sock --count 10
@@ -8,6 +8,8 @@
 Connects to the Unix socket, reads the VERSION greeting, then either asks for ?STATUS; or
 watches and prints SAMPLE objects (corrected acceleration in m/s^2); with --shm it reads the
 samples from the daemon's shared-memory ring instead (layout in docs/protocol.md), polling it.
+When nothing arrives for --timeout seconds (default 5: the sensor stopped, or the daemon is
+stuck) it says so and exits with status 1.
 """
 import argparse
 import json
@@ -22,6 +24,10 @@ import time
 RING_HEADER = struct.Struct("<4s5I")  # magic, version, header_size, slot_size, record_size, capacity
 RECORD = struct.Struct("<4sIQq3f3ffI")  # magic, flags, seq, t_mono_ns, acc, raw, temp_c, reserved
 FLAG_CALIBRATED = 1
+
+
+class NoData(Exception):
+    """Nothing arrived within the timeout."""
 
 
 class Client:
@@ -39,14 +45,30 @@ class Client:
         self.sock.sendall((command + "\n").encode())
 
     def next_object(self):
-        line = self.reader.readline()
+        try:
+            line = self.reader.readline()
+        except TimeoutError:
+            raise NoData("accelcald sent nothing in time") from None
         if not line:
             raise ConnectionError("accelcald closed the connection")
         return json.loads(line)
 
     def wait_for(self, cls):
+        """The next object of class `cls`; NoData if none comes within the timeout (other
+        objects, e.g. STATUS while the sensor is lost, do not count as an answer)."""
+        timeout = self.sock.gettimeout()
+        deadline = time.monotonic() + timeout
         while True:
-            obj = self.next_object()
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                raise NoData(f"no {cls} from accelcald for {timeout:g} s")
+            self.sock.settimeout(remaining)
+            try:
+                obj = self.next_object()
+            except NoData:
+                raise NoData(f"no {cls} from accelcald for {timeout:g} s") from None
+            finally:
+                self.sock.settimeout(timeout)
             if obj.get("class") == "ERROR":
                 raise RuntimeError(obj["message"])
             if obj.get("class") == cls:
@@ -81,7 +103,7 @@ def open_ring(client):
     return ring, header_size, slot_size, capacity
 
 
-def watch_ring(client, count):
+def watch_ring(client, count, timeout):
     # Python has no memory fences: the seqlock check below is enough on x86; on ARM use the
     # C++ reader (lib/protocol/sample_ring.hpp).
     ring, header_size, slot_size, capacity = open_ring(client)
@@ -91,10 +113,14 @@ def watch_ring(client, count):
 
     n = published()  # start with the next record written
     printed = 0
+    last_new = time.monotonic()
     while printed < count:
         if published() <= n:
+            if time.monotonic() - last_new > timeout:
+                raise NoData(f"no new sample in the shared-memory ring for {timeout:g} s")
             time.sleep(0.0005)
             continue
+        last_new = time.monotonic()
         n = max(n, published() - capacity)  # lapped: skip to the oldest still there
         offset = header_size + (n % capacity) * slot_size
         before = struct.unpack_from("<Q", ring, offset)[0]
@@ -116,9 +142,24 @@ def main():
     parser.add_argument("--status", action="store_true", help="print STATUS and exit")
     parser.add_argument("--shm", action="store_true",
                         help="read samples from the shared-memory ring")
+    parser.add_argument("--timeout", type=float, default=5.0,
+                        help="seconds to wait for each answer or sample (default 5)")
     args = parser.parse_args()
     try:
-        client = Client(args.socket)
+        return run(args)
+    except NoData as e:
+        print(f"accelcal_client: {args.socket}: {e}", file=sys.stderr)
+        return 1
+    except (ConnectionError, RuntimeError) as e:
+        print(f"accelcal_client: {args.socket}: {e}", file=sys.stderr)
+        return 1
+
+
+def run(args):
+    try:
+        client = Client(args.socket, args.timeout)
+    except NoData:
+        raise NoData(f"no VERSION greeting within {args.timeout:g} s") from None
     except OSError as e:
         print(f"accelcal_client: cannot connect to {args.socket}: {e.strerror or e}",
               file=sys.stderr)
@@ -128,7 +169,7 @@ def main():
         print(json.dumps(client.wait_for("STATUS"), indent=2))
         return 0
     if args.shm:
-        return watch_ring(client, args.count)
+        return watch_ring(client, args.count, args.timeout)
     client.send('?WATCH={"enable":true,"raw":false};')
     for _ in range(args.count):
         s = client.wait_for("SAMPLE")
