@@ -69,7 +69,7 @@ add_subdirectory(lib)
 add_subdirectory(daemon)
 add_subdirectory(tools)
 add_subdirectory(systemd)
-add_subdirectory(config)
+add_subdirectory(man)
 
 if(ACCELCAL_BUILD_TESTS)
   enable_testing()

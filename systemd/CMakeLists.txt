@@ -10,33 +10,36 @@ set(ACCELCAL_SOCKET_NAME accelcald.sock)
 set(ACCELCAL_STATE_DIR /var/lib/${ACCELCAL_STATE_DIRNAME})
 set(ACCELCAL_RUNTIME_DIR /run/${ACCELCAL_RUNTIME_DIRNAME})
 set(ACCELCAL_SOCKET_PATH ${ACCELCAL_RUNTIME_DIR}/${ACCELCAL_SOCKET_NAME})
-set(ACCELCAL_CONFIG_FILE ${CMAKE_INSTALL_FULL_SYSCONFDIR}/accelcal/accelcald.toml)
-set(ACCELCAL_SBINDIR ${CMAKE_INSTALL_FULL_SBINDIR})
-set(ACCELCAL_DOCDIR ${CMAKE_INSTALL_FULL_DOCDIR})
 
-# Relative to the prefix: systemd, sysusers, tmpfiles and udev read both /usr/lib/... and
-# /usr/local/lib/..., so a default (/usr/local) install works as well as the package (/usr).
-set(ACCELCAL_SYSTEMD_UNITDIR lib/systemd/system CACHE STRING "Where the units go (under the prefix)")
-set(ACCELCAL_SYSUSERSDIR lib/sysusers.d CACHE STRING "Where sysusers.d entries go")
-set(ACCELCAL_TMPFILESDIR lib/tmpfiles.d CACHE STRING "Where tmpfiles.d entries go")
-set(ACCELCAL_UDEVRULESDIR lib/udev/rules.d CACHE STRING "Where udev rules go")
+# The units, one per line (accelcald.service.in -> accelcald.service). A new program's unit is
+# one more line here (and one in cmake/packaging.cmake's ACCELCAL_DEB_UNITS if the package
+# should handle it in its maintainer scripts).
+set(ACCELCAL_UNITS
+  accelcald.service
+  accelcald.socket)
+
+# An install to /usr (the package) puts units and udev rules where this system's systemd and
+# udev keep theirs (Debian 12: /lib/..., Debian 13: /usr/lib/...); see cmake/install_layout.cmake.
+pkg_get_variable(ACCELCAL_SYSTEM_UNITDIR_FOR_USR systemd systemdsystemunitdir)
+pkg_get_variable(ACCELCAL_UDEVDIR_FOR_USR udev udevdir)
+if(NOT ACCELCAL_SYSTEM_UNITDIR_FOR_USR)
+  set(ACCELCAL_SYSTEM_UNITDIR_FOR_USR /lib/systemd/system)
+endif()
+if(NOT ACCELCAL_UDEVDIR_FOR_USR)
+  set(ACCELCAL_UDEVDIR_FOR_USR /lib/udev)
+endif()
+configure_file(install_system_files.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/install_system_files.cmake @ONLY)
+install(SCRIPT ${CMAKE_CURRENT_BINARY_DIR}/install_system_files.cmake COMPONENT deploy)
 
 set(_generated ${CMAKE_CURRENT_BINARY_DIR}/generated)
-configure_file(accelcald.service.in ${_generated}/accelcald.service @ONLY)
-configure_file(accelcald.socket.in ${_generated}/accelcald.socket @ONLY)
 configure_file(accelcal.sysusers ${_generated}/accelcal.conf @ONLY)
 configure_file(accelcal.tmpfiles ${_generated}/tmpfiles/accelcal.conf @ONLY)
-
-install(FILES ${_generated}/accelcald.service ${_generated}/accelcald.socket
-        DESTINATION ${ACCELCAL_SYSTEMD_UNITDIR} COMPONENT deploy)
-install(FILES ${_generated}/accelcal.conf DESTINATION ${ACCELCAL_SYSUSERSDIR} COMPONENT deploy)
-install(FILES ${_generated}/tmpfiles/accelcal.conf DESTINATION ${ACCELCAL_TMPFILESDIR}
-        COMPONENT deploy)
-install(FILES 60-accelcal.rules DESTINATION ${ACCELCAL_UDEVRULESDIR} COMPONENT deploy)
+install(FILES ${_generated}/accelcal.conf DESTINATION lib/sysusers.d COMPONENT deploy)
+install(FILES ${_generated}/tmpfiles/accelcal.conf DESTINATION lib/tmpfiles.d COMPONENT deploy)
 
 # Made visible to tests/deploy and cmake/packaging.cmake (other directories).
-set_property(GLOBAL PROPERTY ACCELCAL_UNIT_FILES ${_generated}/accelcald.service
-                                                  ${_generated}/accelcald.socket)
-set_property(GLOBAL PROPERTY ACCELCAL_SYSTEMD_UNITDIR ${ACCELCAL_SYSTEMD_UNITDIR})
+set_property(GLOBAL PROPERTY ACCELCAL_UNITS ${ACCELCAL_UNITS})
 set_property(GLOBAL PROPERTY ACCELCAL_STATE_DIR ${ACCELCAL_STATE_DIR})
 set_property(GLOBAL PROPERTY ACCELCAL_SOCKET_PATH ${ACCELCAL_SOCKET_PATH})
+set_property(GLOBAL PROPERTY ACCELCAL_SYSTEM_UNITDIR_FOR_USR ${ACCELCAL_SYSTEM_UNITDIR_FOR_USR})
+set_property(GLOBAL PROPERTY ACCELCAL_UDEVDIR_FOR_USR ${ACCELCAL_UDEVDIR_FOR_USR})

@@ -1,2 +1,4 @@
 add_subdirectory(accelcal)
 add_subdirectory(accelctl)
+# The standard-library Python client: an example of the protocol (docs/protocol.md).
+install(PROGRAMS python/accelcal_client.py DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)

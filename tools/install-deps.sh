@@ -12,6 +12,7 @@ packages=(
   libgpiod-dev gpiod libsystemd-dev systemd liburing-dev
   i2c-tools libi2c-dev
   python3 hyperfine
+  help2man pandoc   # the manual pages (man/): from --help and docs/configuration.md
 )
 if [[ "${1:-}" == "--vm" ]]; then
   packages+=(qemu-system-x86 linux-image-amd64 linux-headers-amd64 linux-source-6.1

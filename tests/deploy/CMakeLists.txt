@@ -21,14 +21,19 @@ set(ACCELCAL_MAX_EXPOSURE 2.0 CACHE STRING "Highest systemd-analyze security exp
 
 set(_check ${CMAKE_CURRENT_SOURCE_DIR}/check-install.sh ${PROJECT_BINARY_DIR}
            ${CMAKE_INSTALL_PREFIX})
-get_property(_unitdir GLOBAL PROPERTY ACCELCAL_SYSTEMD_UNITDIR)
-set(_expected ${_unitdir}/accelcald.service ${_unitdir}/accelcald.socket
+# The checks below look up what they need in the installed tree (ACCELCAL_UNIT_DIR).
+# Where this build tree's default install puts the system files (cmake/install_layout.cmake).
+get_property(ACCELCAL_SYSTEM_UNITDIR_FOR_USR GLOBAL PROPERTY ACCELCAL_SYSTEM_UNITDIR_FOR_USR)
+get_property(ACCELCAL_UDEVDIR_FOR_USR GLOBAL PROPERTY ACCELCAL_UDEVDIR_FOR_USR)
+include(${PROJECT_SOURCE_DIR}/cmake/install_layout.cmake)
+accelcal_install_layout(${CMAKE_INSTALL_PREFIX})
+set(_expected ${ACCELCAL_UNIT_DIR}/accelcald.service ${ACCELCAL_UNIT_DIR}/accelcald.socket
               lib/sysusers.d/accelcal.conf lib/tmpfiles.d/accelcal.conf
-              lib/udev/rules.d/60-accelcal.rules ${CMAKE_INSTALL_DOCDIR}/deployment.md
+              ${ACCELCAL_UDEV_RULES_DIR}/60-accelcal.rules ${CMAKE_INSTALL_DOCDIR}/deployment.md
               ${CMAKE_INSTALL_DOCDIR}/install-raspberry-pi.md
               ${CMAKE_INSTALL_SBINDIR}/accelcald ${CMAKE_INSTALL_BINDIR}/accelctl
               ${CMAKE_INSTALL_BINDIR}/accelcal ${CMAKE_INSTALL_BINDIR}/accelcal-gpio-probe
-              ${CMAKE_INSTALL_FULL_SYSCONFDIR}/accelcal/accelcald.toml)
+              ${ACCELCAL_CONFIG_FILE})
 
 add_test(NAME deploy.install_files COMMAND ${_check} files ${_expected})
 add_test(NAME deploy.sysusers COMMAND ${_check} sysusers)

@@ -20,7 +20,9 @@ component=(--component deploy)
 DESTDIR="$root" cmake --install "$build" "${component[@]}" >"$root.log" 2>&1 ||
   { cat "$root.log"; exit 1; }
 rm -f "$root.log"
-units="$root$prefix/lib/systemd/system"
+# The unit directory depends on the prefix (cmake/install_layout.cmake): find the service.
+service=$(find "$root" -name accelcald.service -path '*/systemd/system/*' | head -1)
+units=$(dirname "${service:-$root$prefix/lib/systemd/system/accelcald.service}")
 
 case "$check" in
   files)

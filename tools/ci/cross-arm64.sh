@@ -37,7 +37,8 @@ installed() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install o
 log() { echo "cross-arm64: $*"; }
 
 # Host tools, and the target's libraries the project links (see tools/install-deps.sh).
-host_packages=(g++-aarch64-linux-gnu qemu-user-static dpkg-dev cmake ninja-build pkg-config)
+host_packages=(g++-aarch64-linux-gnu qemu-user-static dpkg-dev cmake ninja-build pkg-config
+               help2man pandoc)
 # Architecture-independent ones (Eigen, nlohmann-json, CLI11) are the host's packages.
 target_dev=(libceres-dev libtomlplusplus-dev libfmt-dev libspdlog-dev libgtest-dev libgmock-dev
             libgpiod-dev libsystemd-dev liburing-dev)
