@@ -2,25 +2,20 @@
 
 namespace accelcal::calib {
 
-namespace {
-// Keeps only the upper triangle: the model's M is upper triangular by construction (the
-// sensor's x axis and xy plane fix the frame), and the zeros let apply() skip three products.
-Eigen::Matrix3d upper(const Eigen::Matrix3d& m) {
-  Eigen::Matrix3d u = m.triangularView<Eigen::Upper>();
-  return u;
-}
-}  // namespace
-
 Corrector::Corrector(const Calibration& calibration)
     : Corrector(calibration.matrix, calibration.bias) {}
 
 Corrector::Corrector(const Eigen::Matrix3d& matrix, const Eigen::Vector3d& bias)
-    : m_(upper(matrix)), b_(bias) {}
+    : m_(matrix),
+      b_(bias),
+      upper_(matrix(1, 0) == 0.0 && matrix(2, 0) == 0.0 && matrix(2, 1) == 0.0) {}
 
 Eigen::Vector3d Corrector::apply(const Eigen::Vector3d& p) const {
   const Eigen::Vector3d d = p - b_;
-  return {m_(0, 0) * d.x() + m_(0, 1) * d.y() + m_(0, 2) * d.z(),
-          m_(1, 1) * d.y() + m_(1, 2) * d.z(), m_(2, 2) * d.z()};
+  if (upper_)
+    return {m_(0, 0) * d.x() + m_(0, 1) * d.y() + m_(0, 2) * d.z(),
+            m_(1, 1) * d.y() + m_(1, 2) * d.z(), m_(2, 2) * d.z()};
+  return m_ * d;
 }
 
 void Corrector::apply(std::span<const Eigen::Vector3d> in, std::span<Eigen::Vector3d> out) const {
@@ -31,15 +26,27 @@ void Corrector::apply(std::span<const Eigen::Vector3d> in, std::span<Eigen::Vect
 
 void Corrector::apply_interleaved(const double* in, double* out, std::size_t count) const {
   const double m00 = m_(0, 0), m01 = m_(0, 1), m02 = m_(0, 2);
-  const double m11 = m_(1, 1), m12 = m_(1, 2), m22 = m_(2, 2);
+  const double m10 = m_(1, 0), m11 = m_(1, 1), m12 = m_(1, 2);
+  const double m20 = m_(2, 0), m21 = m_(2, 1), m22 = m_(2, 2);
   const double b0 = b_.x(), b1 = b_.y(), b2 = b_.z();
+  if (upper_) {
+    for (std::size_t i = 0; i < count; ++i) {
+      const double dx = in[3 * i] - b0;
+      const double dy = in[3 * i + 1] - b1;
+      const double dz = in[3 * i + 2] - b2;
+      out[3 * i] = m00 * dx + m01 * dy + m02 * dz;
+      out[3 * i + 1] = m11 * dy + m12 * dz;
+      out[3 * i + 2] = m22 * dz;
+    }
+    return;
+  }
   for (std::size_t i = 0; i < count; ++i) {
     const double dx = in[3 * i] - b0;
     const double dy = in[3 * i + 1] - b1;
     const double dz = in[3 * i + 2] - b2;
     out[3 * i] = m00 * dx + m01 * dy + m02 * dz;
-    out[3 * i + 1] = m11 * dy + m12 * dz;
-    out[3 * i + 2] = m22 * dz;
+    out[3 * i + 1] = m10 * dx + m11 * dy + m12 * dz;
+    out[3 * i + 2] = m20 * dx + m21 * dy + m22 * dz;
   }
 }
 

@@ -1,5 +1,8 @@
-// Applies a calibration to samples fast: a = M (p - b) with M upper triangular, written out so
-// the compiler vectorises it. Real-time safe: no allocation, no throw, no logging.
+// Applies a calibration to samples fast: a = M (p - b), exactly as Calibration::apply does, for
+// any 3x3 M (a full one too: a level alignment rotates the upper-triangular solution). When M
+// is exactly upper triangular (what the solver's model gives) the three products with its
+// zero lower triangle are skipped; that is exact, since they add nothing. Real-time safe: no
+// allocation, no throw, no logging.
 #pragma once
 
 #include <Eigen/Core>
@@ -26,10 +29,13 @@ class Corrector {
 
   const Eigen::Matrix3d& matrix() const { return m_; }
   const Eigen::Vector3d& bias() const { return b_; }
+  // Whether the lower triangle of M is exactly zero (the fast path is taken).
+  bool upper_triangular() const { return upper_; }
 
  private:
   Eigen::Matrix3d m_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d b_ = Eigen::Vector3d::Zero();
+  bool upper_ = true;
 };
 
 }  // namespace accelcal::calib

@@ -2,6 +2,7 @@
 // agree with the closed forms the covariance and next-best search use.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "calib/corrector.hpp"
@@ -12,13 +13,10 @@
 namespace accelcal::calib {
 namespace {
 
-TEST(Corrector, MatchesCalibrationApply) {
+// Every entry point of `corr` gives Calibration::apply's answer for `c` on random readings.
+void expect_matches_apply(const Calibration& c, const Corrector& corr) {
   std::mt19937_64 rng(41);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  Calibration c;
-  c.matrix << 9.9, 0.1, -0.2, 0.0, 9.7, 0.05, 0.0, 0.0, 9.8;
-  c.bias = Eigen::Vector3d(0.03, -0.04, 0.08);
-  const Corrector corr(c);
   std::vector<Eigen::Vector3d> in(100), out(100);
   std::vector<double> inter(300);
   for (std::size_t i = 0; i < in.size(); ++i) {
@@ -35,6 +33,34 @@ TEST(Corrector, MatchesCalibrationApply) {
     EXPECT_LT((Eigen::Vector3d(inter[3 * i], inter[3 * i + 1], inter[3 * i + 2]) - expected).norm(),
               1e-12);
   }
+}
+
+TEST(Corrector, MatchesCalibrationApplyForTheSolversUpperTriangularMatrix) {
+  Calibration c;
+  c.matrix << 9.9, 0.1, -0.2, 0.0, 9.7, 0.05, 0.0, 0.0, 9.8;
+  c.bias = Eigen::Vector3d(0.03, -0.04, 0.08);
+  const Corrector corr(c);
+  EXPECT_TRUE(corr.upper_triangular());
+  expect_matches_apply(c, corr);
+}
+
+// A full M (e.g. the upper-triangular solution turned by a level alignment): the lower
+// triangle counts. The old corrector dropped it and was off by the rotation.
+TEST(Corrector, MatchesCalibrationApplyForAFullMatrix) {
+  Calibration c;
+  const Eigen::Matrix3d upper =
+      (Eigen::Matrix3d() << 9.9, 0.1, -0.2, 0.0, 9.7, 0.05, 0.0, 0.0, 9.8).finished();
+  const double a = 0.3;  // rad about x, then a little about y
+  Eigen::Matrix3d rx, ry;
+  rx << 1, 0, 0, 0, std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a);
+  ry << std::cos(0.1), 0, std::sin(0.1), 0, 1, 0, -std::sin(0.1), 0, std::cos(0.1);
+  c.matrix = ry * rx * upper;
+  ASSERT_GT(std::abs(c.matrix(2, 1)), 1.0);
+  c.bias = Eigen::Vector3d(0.03, -0.04, 0.08);
+  const Corrector corr(c);
+  EXPECT_FALSE(corr.upper_triangular());
+  expect_matches_apply(c, corr);
+  EXPECT_TRUE(corr.matrix() == c.matrix);  // kept whole
 }
 
 TEST(NormResidualFunctor, ResidualAndJacobianMatchClosedForm) {
