@@ -226,7 +226,7 @@ double find_raw_scale(const std::vector<Pair>& pairs, std::span<const GyroHold> 
   }
   if (lower <= 0.0)
     return 0.0;
-  constexpr int kSteps = 12;  // 1 to 3 times the bound, ~10 % apart
+  constexpr int kSteps = 6;  // 1 to 3 times the bound, 20 % apart: LM converges from there
   constexpr double kSpan = 3.0;
   double best = lower, best_cost = std::numeric_limits<double>::infinity();
   for (int k = 0; k <= kSteps; ++k) {
