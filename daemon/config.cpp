@@ -162,6 +162,12 @@ void read_sim(const Config& c, const toml::table* t, SimConfig& s) {
   r.read_range("turn_s", s.turn_s, 0.05, 60.0);
   r.read("hand_held", s.hand_held);
   r.read_range("time_scale", s.time_scale, 0.01, 1000.0);
+  r.read_choice("temperature_coefficients", s.temperature_coefficients, {"none", "datasheet"});
+  r.read_choice("temperature_profile", s.temperature_profile, {"constant", "ramp", "warm-up"});
+  r.read_range("temp_start_c", s.temp_start_c, -40.0, 85.0);
+  r.read_range("temp_end_c", s.temp_end_c, -40.0, 85.0);
+  r.read_range("temp_tau_s", s.temp_tau_s, 1.0, 1e6);
+  r.read_range("temp_ramp_s", s.temp_ramp_s, 1.0, 1e6);
   if (const toml::node* faults = r.node("fault")) {
     const toml::array* list = faults->as_array();
     if (list == nullptr)

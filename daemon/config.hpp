@@ -51,6 +51,15 @@ struct SimConfig {
   // (tests); 1 keeps the real clock.
   double time_scale = 1.0;
   std::vector<SimFault> faults;
+  // Temperature: the true error's temperature coefficients ("none", or "datasheet": drawn within
+  // the MPU6050 datasheet from the seed, reference 25 C), and the die temperature from power-on
+  // ("constant" temp_start_c, "ramp" to temp_end_c over temp_ramp_s, "warm-up" with temp_tau_s).
+  std::string temperature_coefficients = "none";
+  std::string temperature_profile = "warm-up";
+  double temp_start_c = 25.0;
+  double temp_end_c = 32.0;
+  double temp_tau_s = 300.0;
+  double temp_ramp_s = 600.0;
 };
 
 struct CalibrationConfig {

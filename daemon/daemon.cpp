@@ -209,7 +209,7 @@ void Daemon::on_sample(const sensor::RawSample& raw, std::int64_t t_mono_ns) {
   out.t_mono_ns = t_mono_ns;
   out.time_unix_s = static_cast<double>(t_mono_ns + realtime_minus_monotonic_ns()) * 1e-9;
   const Eigen::Vector3d acc =
-      calibration_ ? corrector_.apply(s.v) : Eigen::Vector3d(s.v * kNominalScale);
+      calibration_ ? corrector_.apply(s.v, s.temp_c) : Eigen::Vector3d(s.v * kNominalScale);
   for (int axis = 0; axis < 3; ++axis) {
     out.acc_mps2[static_cast<std::size_t>(axis)] = acc[axis];
   }

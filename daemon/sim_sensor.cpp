@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "accelcal/error.hpp"
+#include "accelcal/gravity.hpp"
 #include "io/calibration_file.hpp"
 #include "sensor/clock.hpp"
 #include "sensor/sim_physics.hpp"
@@ -34,12 +35,26 @@ sim::MotionOptions motion_for(const SimConfig& c) {
   return c.hand_held ? sim::MotionOptions::hand_held() : sim::MotionOptions::table();
 }
 
+// The die temperature from power-on (the daemon's start), whatever the operator does.
+sim::TemperatureProfile temperature_for(const SimConfig& c) {
+  sim::TemperatureProfile p;
+  p.shape = sim::temperature_shape_from_string(c.temperature_profile)
+                .value_or(sim::TemperatureShape::kWarmUp);
+  p.start_c = c.temp_start_c;
+  p.end_c = p.shape == sim::TemperatureShape::kConstant ? c.temp_start_c : c.temp_end_c;
+  p.tau_s = c.temp_tau_s;
+  p.ramp_s = c.temp_ramp_s;
+  return p;
+}
+
 }  // namespace
 
 SimulatedSensor::SimulatedSensor(const SimConfig& config)
     : config_(config), start_mono_ns_(sensor::monotonic_now_ns()) {
   if (config.truth.empty()) {
-    truth_ = sim::random_mpu6050_error(config.seed, InputUnits::kG);
+    sim::Mpu6050Tolerance tolerance;
+    tolerance.temperature = config.temperature_coefficients == "datasheet";
+    truth_ = sim::random_mpu6050_error(config.seed, InputUnits::kG, 2, kStandardGravity, tolerance);
     truth_source_ = fmt::format("random MPU6050-like error (seed {})", config.seed);
   } else {
     truth_ = io::load_calibration(config.truth);
@@ -60,10 +75,14 @@ SimulatedSensor::SimulatedSensor(const SimConfig& config)
     const auto elapsed = static_cast<double>(sensor::monotonic_now_ns() - start);
     return start + static_cast<std::int64_t>(elapsed * scale);
   };
-  chip_ = std::make_unique<sensor::SimChip>(
-      clock,
-      sensor::sim_physics(operator_, model, {.t0_ns = start_mono_ns_, .noise_seed = config.seed}),
-      sensor::SimChipOptions{.bus_name = "sim"});
+  chip_ =
+      std::make_unique<sensor::SimChip>(clock,
+                                        sensor::sim_physics(operator_, model,
+                                                            {.t0_ns = start_mono_ns_,
+                                                             .noise_seed = config.seed,
+                                                             .temperature = temperature_for(config),
+                                                             .temperature_t0_ns = start_mono_ns_}),
+                                        sensor::SimChipOptions{.bus_name = "sim"});
 }
 
 std::int64_t SimulatedSensor::now_ns() const {
@@ -108,8 +127,11 @@ void SimulatedSensor::start_operator(sim::OperatorScript script) {
   op_t0_s_ = static_cast<double>(t0) * 1e-9;
   sim::SensorModel model(truth_,
                          {.noise_g = config_.noise_g, .quantize = false, .saturate = false});
-  chip_->set_physics(
-      sensor::sim_physics(operator_, model, {.t0_ns = t0, .noise_seed = config_.seed + sessions_}));
+  chip_->set_physics(sensor::sim_physics(operator_, model,
+                                         {.t0_ns = t0,
+                                          .noise_seed = config_.seed + sessions_,
+                                          .temperature = temperature_for(config_),
+                                          .temperature_t0_ns = start_mono_ns_}));
 }
 
 void SimulatedSensor::session_started() {

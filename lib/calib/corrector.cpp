@@ -1,9 +1,18 @@
 #include "calib/corrector.hpp"
 
+#include <cmath>
+
 namespace accelcal::calib {
 
 Corrector::Corrector(const Calibration& calibration)
-    : Corrector(calibration.matrix, calibration.bias) {}
+    : Corrector(calibration.matrix, calibration.bias) {
+  if (const auto& t = calibration.temperature) {
+    has_temperature_ = true;
+    reference_c_ = t->reference_c;
+    bias_per_c_ = t->bias_per_c;
+    scale_per_c_ = t->scale_per_c;
+  }
+}
 
 Corrector::Corrector(const Eigen::Matrix3d& matrix, const Eigen::Vector3d& bias)
     : m_(matrix),
@@ -16,6 +25,13 @@ Eigen::Vector3d Corrector::apply(const Eigen::Vector3d& p) const {
     return {m_(0, 0) * d.x() + m_(0, 1) * d.y() + m_(0, 2) * d.z(),
             m_(1, 1) * d.y() + m_(1, 2) * d.z(), m_(2, 2) * d.z()};
   return m_ * d;
+}
+
+Eigen::Vector3d Corrector::apply(const Eigen::Vector3d& p, double temp_c) const {
+  if (!has_temperature_ || !std::isfinite(temp_c))
+    return apply(p);
+  const double dt = temp_c - reference_c_;
+  return apply(p - bias_per_c_ * dt).cwiseProduct(Eigen::Vector3d::Ones() + scale_per_c_ * dt);
 }
 
 void Corrector::apply(std::span<const Eigen::Vector3d> in, std::span<Eigen::Vector3d> out) const {

@@ -19,8 +19,14 @@ class Corrector {
   explicit Corrector(const Calibration& calibration);
   Corrector(const Eigen::Matrix3d& matrix, const Eigen::Vector3d& bias);
 
-  // One reading (input units) to m/s^2.
+  // One reading (input units) to m/s^2 (at the reference temperature if the calibration has
+  // temperature terms).
   Eigen::Vector3d apply(const Eigen::Vector3d& p) const;
+  // One reading at its temperature: a = D(T) M (p - b - c (T - T0)) (Calibration::apply); a
+  // non-finite temp_c (not measured) means the reference temperature. Three multiply-adds and
+  // three multiplications more than apply(p).
+  Eigen::Vector3d apply(const Eigen::Vector3d& p, double temp_c) const;
+  bool has_temperature() const { return has_temperature_; }
   // Many readings; `out` must have the size of `in` (extra outputs are left untouched).
   void apply(std::span<const Eigen::Vector3d> in, std::span<Eigen::Vector3d> out) const;
   // Interleaved x,y,z doubles (e.g. a sample buffer): `count` readings from `in` to `out`;
@@ -36,6 +42,10 @@ class Corrector {
   Eigen::Matrix3d m_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d b_ = Eigen::Vector3d::Zero();
   bool upper_ = true;
+  bool has_temperature_ = false;
+  double reference_c_ = 0.0;
+  Eigen::Vector3d bias_per_c_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d scale_per_c_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace accelcal::calib

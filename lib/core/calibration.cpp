@@ -1,10 +1,12 @@
 #include "accelcal/calibration.hpp"
 
-#include "accelcal/gyro_calibration.hpp"
-
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <string_view>
 #include <utility>
+
+#include "accelcal/gyro_calibration.hpp"
 
 namespace accelcal {
 
@@ -65,6 +67,29 @@ const char* to_string(GyroUnits u) {
 }
 std::optional<GyroUnits> gyro_units_from_string(const std::string& s) {
   return value_of(kGyroUnitNames, s);
+}
+
+Eigen::Matrix3d Calibration::matrix_at(double temp_c) const {
+  if (!temperature || !std::isfinite(temp_c))
+    return matrix;
+  const double dt = temperature->delta(temp_c);
+  return (Eigen::Vector3d::Ones() + temperature->scale_per_c * dt).asDiagonal() * matrix;
+}
+
+Eigen::Vector3d Calibration::bias_at(double temp_c) const {
+  if (!temperature || !std::isfinite(temp_c))
+    return bias;
+  return bias + temperature->bias_per_c * temperature->delta(temp_c);
+}
+
+double Calibration::predicted_rms_error_mg(double temp_c) const {
+  if (!temperature || !std::isfinite(temp_c) ||
+      !std::all_of(temperature->predicted_mse_mg2.begin(), temperature->predicted_mse_mg2.end(),
+                   [](double e) { return std::isfinite(e); }))
+    return quality.predicted_rms_error_mg;
+  const double dt = temperature->delta(temp_c);
+  const auto& e = temperature->predicted_mse_mg2;
+  return std::sqrt(std::max(e[0] + e[1] * dt + e[2] * dt * dt, 0.0));
 }
 
 Calibration Calibration::nominal(InputUnits units, double gravity_mps2) {

@@ -21,6 +21,9 @@ using nlohmann::ordered_json;
 
 constexpr double kMinGravity = 9.0;  // m/s^2: anywhere a person can stand, with margin
 constexpr double kMaxGravity = 10.5;
+constexpr double kMinTempC = -40.0;  // the MPU6050's operating range
+constexpr double kMaxTempC = 85.0;
+constexpr double kMaxScalePerC = 0.01;  // 1 %/C: 50 times the datasheet's +-0.02 %/C
 
 // ---------------------------------------------------------------------------------------------
 // Writing
@@ -88,6 +91,20 @@ ordered_json orientation_json(const OrientationRecord& o) {
   j["rejected"] = o.rejected;
   if (o.rejected || !o.reject_reason.empty())
     j["reject_reason"] = o.reject_reason;
+  return j;
+}
+
+ordered_json temperature_json(const TemperatureModel& t) {
+  ordered_json j;
+  require_finite(t.reference_c, "temperature.reference_c");
+  j["reference_c"] = t.reference_c;
+  j["bias_per_c"] = vector_json(t.bias_per_c, "temperature.bias_per_c");
+  j["scale_per_c"] = vector_json(t.scale_per_c, "temperature.scale_per_c");
+  if (std::isfinite(t.min_seen_c) && std::isfinite(t.max_seen_c))
+    j["seen_c"] = {t.min_seen_c, t.max_seen_c};
+  if (std::all_of(t.predicted_mse_mg2.begin(), t.predicted_mse_mg2.end(),
+                  [](double e) { return std::isfinite(e); }))
+    j["predicted_mse_mg2"] = t.predicted_mse_mg2;
   return j;
 }
 
@@ -189,6 +206,14 @@ void read_quality(const json& j, const Place& place, CalibrationQuality& q) {
   }
 }
 
+double temperature_c(const json& j, const Place& place) {
+  const double t = json_fields::finite_number(j, place);
+  if (t < kMinTempC || t > kMaxTempC)
+    place.fail("expected a temperature in [-40, 85] C (the MPU6050's operating range), got " +
+               j.dump());
+  return t;
+}
+
 OrientationRecord read_orientation(const json& j, const Place& place) {
   json_fields::expect_object(j, place);
   OrientationRecord o;
@@ -206,7 +231,9 @@ OrientationRecord read_orientation(const json& j, const Place& place) {
   if (const json* s = json_fields::optional(j, "segments"))
     o.segments =
         static_cast<std::size_t>(json_fields::integer(*s, place.key("segments"), 0, kMaxCount));
-  o.temp_c = optional_number(j, "temp_c", place, std::numeric_limits<double>::quiet_NaN());
+  o.temp_c = std::numeric_limits<double>::quiet_NaN();
+  if (const json* t = json_fields::optional(j, "temp_c"))
+    o.temp_c = temperature_c(*t, place.key("temp_c"));
   o.residual_mg =
       optional_number(j, "residual_mg", place, std::numeric_limits<double>::quiet_NaN());
   if (const json* r = json_fields::optional(j, "rejected"))
@@ -216,6 +243,40 @@ OrientationRecord read_orientation(const json& j, const Place& place) {
   if (o.rejected && o.reject_reason.empty())
     place.key("reject_reason").fail("a rejected orientation must say why");
   return o;
+}
+
+TemperatureModel read_temperature(const json& j, const Place& place) {
+  json_fields::expect_object(j, place);
+  TemperatureModel t;
+  t.reference_c =
+      temperature_c(json_fields::require(j, "reference_c", place), place.key("reference_c"));
+  t.bias_per_c =
+      json_fields::vector3(json_fields::require(j, "bias_per_c", place), place.key("bias_per_c"));
+  t.scale_per_c =
+      json_fields::vector3(json_fields::require(j, "scale_per_c", place), place.key("scale_per_c"));
+  for (int axis = 0; axis < 3; ++axis) {
+    if (std::abs(t.scale_per_c[axis]) > kMaxScalePerC)
+      place.key("scale_per_c")
+          .index(static_cast<std::size_t>(axis))
+          .fail("a scale drift above 1 %/C is not a temperature coefficient, got " +
+                std::to_string(t.scale_per_c[axis]));
+  }
+  if (const json* seen = json_fields::optional(j, "seen_c")) {
+    const Place sp = place.key("seen_c");
+    json_fields::array(*seen, sp, 2);
+    t.min_seen_c = temperature_c((*seen)[0], sp.index(0));
+    t.max_seen_c = temperature_c((*seen)[1], sp.index(1));
+    if (t.min_seen_c > t.max_seen_c)
+      sp.fail("expected [lowest, highest]");
+  }
+  if (const json* mse = json_fields::optional(j, "predicted_mse_mg2")) {
+    const Place mp = place.key("predicted_mse_mg2");
+    const Eigen::Vector3d e = json_fields::vector3(*mse, mp);
+    if (e[0] < 0.0 || e[2] < 0.0)
+      mp.fail("the constant and quadratic terms of a mean squared error cannot be negative");
+    t.predicted_mse_mg2 = {e[0], e[1], e[2]};
+  }
+  return t;
 }
 
 SensorIdentity read_sensor(const json& j, const Place& place) {
@@ -285,7 +346,8 @@ void pretty(const ordered_json& v, int indent, std::string& out) {
 ordered_json calibration_to_json(const Calibration& cal) {
   ordered_json j;
   j["format"] = kCalibrationFormatName;
-  j["version"] = Calibration::kFormatVersion;
+  j["version"] =
+      cal.temperature ? Calibration::kFormatVersion : Calibration::kFormatVersionWithoutTemperature;
   j["model"] = to_string(cal.model);
   j["input_units"] = to_string(cal.input_units);
   require_finite(cal.gravity_mps2, "gravity_mps2");
@@ -301,6 +363,8 @@ ordered_json calibration_to_json(const Calibration& cal) {
   if (!cal.created_utc.empty())
     j["created_utc"] = cal.created_utc;
   j["sensor"] = sensor_json(cal.sensor);
+  if (cal.temperature)
+    j["temperature"] = temperature_json(*cal.temperature);
   return j;
 }
 
@@ -316,9 +380,10 @@ Calibration calibration_from_json(const json& j, const std::string& source) {
   }
   const long long version =
       json_fields::integer(json_fields::require(j, "version", doc), doc.key("version"), 0, 1 << 30);
-  if (version != Calibration::kFormatVersion) {
+  if (version < Calibration::kFormatVersionWithoutTemperature ||
+      version > Calibration::kFormatVersion) {
     doc.key("version").fail("unsupported version " + std::to_string(version) +
-                            " (this accelcal reads version " +
+                            " (this accelcal reads versions 1 to " +
                             std::to_string(Calibration::kFormatVersion) + ")");
   }
   Calibration cal;
@@ -367,6 +432,15 @@ Calibration calibration_from_json(const json& j, const std::string& source) {
   }
   if (const json* s = json_fields::optional(j, "sensor"))
     cal.sensor = read_sensor(*s, doc.key("sensor"));
+  // Temperature terms change what the correction means: only version 2 has them, and a
+  // version 2 file must have them (a reader that skipped them would correct wrongly).
+  const json* t = json_fields::optional(j, "temperature");
+  if (version >= 2 && t == nullptr)
+    doc.key("temperature").fail("missing (required in version 2)");
+  if (version < 2 && t != nullptr)
+    doc.key("temperature").fail("only version 2 files have temperature terms");
+  if (t != nullptr)
+    cal.temperature = read_temperature(*t, doc.key("temperature"));
   return cal;
 }
 

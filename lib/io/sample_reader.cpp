@@ -271,8 +271,15 @@ SampleFile parse_samples(std::string_view text, const std::string& source) {
     s.v = Eigen::Vector3d(v[1], v[2], v[3]);
     if (has_gyro_columns(expected))
       file.gyro.emplace_back(v[4], v[5], v[6]);
-    if (has_temp_column(expected))
-      s.temp_c = v[expected - 1];
+    if (has_temp_column(expected)) {
+      const std::size_t col = expected - 1;
+      s.temp_c = v[col];
+      // The MPU6050's operating range: anything else is a unit mix-up (Kelvin, raw counts).
+      if (s.temp_c < -40.0 || s.temp_c > 85.0)
+        c.fail(starts[col], "temperature (column " + std::to_string(expected) +
+                                ") out of range: " + quoted(token_at(starts[col], c.end)) +
+                                " (expected -40 to 85 C)");
+    }
     file.lines.push_back(static_cast<std::uint32_t>(c.line));
   }
   if (file.samples.empty()) {

@@ -20,10 +20,13 @@ PhysicsSource sim_physics(std::shared_ptr<sim::Operator> op, sim::SensorModel mo
                 "the sensor model must read in g with quantize = saturate = false: the "
                 "simulated chip scales, rounds and clamps to its own range");
   auto rng = std::make_shared<sim::Random>(options.noise_seed);
-  return [op = std::move(op), model = std::move(model), rng,
-          t0 = options.t0_ns](std::int64_t t_ns) {
+  if (options.temperature)
+    options.temperature->validate("sim temperature");
+  return [op = std::move(op), model = std::move(model), rng, t0 = options.t0_ns,
+          profile = options.temperature, power_on = options.temperature_t0_ns](std::int64_t t_ns) {
     const double t_s = static_cast<double>(t_ns - t0) * 1e-9;
-    const double temp_c = op->temperature_c(t_s);
+    const double temp_c =
+        profile ? profile->at(static_cast<double>(t_ns - power_on) * 1e-9) : op->temperature_c(t_s);
     const Eigen::Vector3d reading = model.measure(op->specific_force_g(t_s), temp_c, *rng);
     // Angular rate of the intended pose: |u x u'| / dt is the rate perpendicular to "up".
     constexpr double kDt = 1e-3;

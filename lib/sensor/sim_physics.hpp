@@ -10,16 +10,22 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 
 #include "sensor/sim_chip.hpp"
 #include "sim/operator.hpp"
 #include "sim/sensor_model.hpp"
+#include "sim/temperature_profile.hpp"
 
 namespace accelcal::sensor {
 
 struct SimPhysicsOptions {
   std::int64_t t0_ns = 0;        // chip time at which the operator's script starts (t = 0 s)
   std::uint64_t noise_seed = 1;  // the model's noise stream
+  // The die temperature over time since `temperature_t0_ns` (power-on: a board warms up whatever
+  // the operator does); unset: the operator's script's temperature.
+  std::optional<sim::TemperatureProfile> temperature = std::nullopt;
+  std::int64_t temperature_t0_ns = 0;
 };
 
 // `model` must work in g with quantisation and saturation off (the chip does both for its

@@ -6,7 +6,8 @@ add_library(accelcal_sim STATIC
   random.cpp
   script.cpp
   sensor_model.cpp
-  simulated_accelerometer.cpp)
+  simulated_accelerometer.cpp
+  temperature_profile.cpp)
 add_library(accelcal::sim ALIAS accelcal_sim)
 target_include_directories(accelcal_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(accelcal_sim PUBLIC accelcal::core Eigen3::Eigen PRIVATE accelcal_warnings)

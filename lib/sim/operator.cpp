@@ -49,7 +49,7 @@ Operator::Operator(OperatorScript script) : script_(std::move(script)) {
     throw Error("operator script", "needs at least one pose");
   const MotionOptions& m = script_.motion;
   check_duration(m.jolt_duration_s, "motion.jolt_duration_s", false);
-  check_duration(m.temp_tau_s, "motion.temp_tau_s", false);
+  m.temperature.validate("motion.temperature");
   if (script_.closed_loop) {
     check_duration(script_.request_hold_s, "script.request_hold_s", false);
     check_duration(script_.request_turn_s, "script.request_turn_s", false);
@@ -196,8 +196,7 @@ Eigen::Vector3d Operator::specific_force_g(double t_s) const {
 }
 
 double Operator::temperature_c(double t_s) const {
-  const MotionOptions& m = script_.motion;
-  return m.temp_start_c + (m.temp_end_c - m.temp_start_c) * (1.0 - std::exp(-t_s / m.temp_tau_s));
+  return script_.motion.temperature.at(t_s);
 }
 
 double Operator::end_t_s() const {

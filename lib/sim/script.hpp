@@ -13,6 +13,8 @@
 #include <limits>
 #include <vector>
 
+#include "sim/temperature_profile.hpp"
+
 namespace accelcal::sim {
 
 struct Pose {
@@ -36,10 +38,8 @@ struct MotionOptions {
   double jolt_peak_g = 0.5;
   double jolt_duration_s = 0.06;
   double jolt_tilt_deg = 2.0;
-  // Temperature: exponential warm-up from start to end with time constant tau.
-  double temp_start_c = 25.0;
-  double temp_end_c = 32.0;
-  double temp_tau_s = 300.0;
+  // The sensor's temperature over the session (default: a warm-up 25 -> 32 C, tau 300 s).
+  TemperatureProfile temperature;
 
   static MotionOptions table() { return {}; }
   static MotionOptions hand_held() {

@@ -71,6 +71,18 @@ Calibration random_mpu6050_error(std::uint64_t seed, InputUnits units, int range
   for (int axis = 0; axis < 3; ++axis)
     offset[axis] = rng.uniform(-tolerance.offset_g[axis], tolerance.offset_g[axis]);
   Calibration c = correction_for_error(s, offset, units, range_g, gravity_mps2);
+  if (tolerance.temperature) {
+    Random trng = Random::derived(seed, 0xE771);
+    TemperatureModel t;
+    t.reference_c = tolerance.reference_c;
+    const double units_per_g = units_from_g(units, range_g, gravity_mps2).scale;
+    for (int axis = 0; axis < 3; ++axis) {
+      t.bias_per_c[axis] = units_per_g * trng.uniform(-tolerance.offset_g_per_c[axis],
+                                                      tolerance.offset_g_per_c[axis]);
+      t.scale_per_c[axis] = trng.uniform(-tolerance.scale_per_c, tolerance.scale_per_c);
+    }
+    c.temperature = t;
+  }
   c.sensor.source = "random_mpu6050_error seed " + std::to_string(seed);
   return c;
 }
@@ -82,6 +94,12 @@ SensorModel::SensorModel(Calibration truth, SensorModelOptions options)
     throw Error("true calibration", "matrix must be finite and invertible, bias finite");
   if (!(options_.noise_g >= 0.0) || !std::isfinite(options_.noise_g))
     throw Error("sensor model noise_g", "must be finite and non-negative");
+  if (const auto& t = truth_.temperature) {
+    if (!std::isfinite(t->reference_c) || !t->bias_per_c.allFinite() ||
+        !t->scale_per_c.allFinite() || (t->scale_per_c.array().abs() > 0.01).any())
+      throw Error("true calibration temperature terms",
+                  "reference and coefficients must be finite, scale terms below 1 %/C");
+  }
   reading_per_mps2_ = truth_.matrix.inverse();
   const double range = options_.range_g;
   switch (truth_.input_units) {
@@ -104,11 +122,13 @@ SensorModel::SensorModel(Calibration truth, SensorModelOptions options)
 
 Eigen::Vector3d SensorModel::ideal_reading(const Eigen::Vector3d& specific_force_g,
                                            double temp_c) const {
-  const double g = truth_.gravity_mps2;
-  const double dt = std::isfinite(temp_c) ? temp_c - options_.reference_temp_c : 0.0;
-  const Eigen::Vector3d a = g * specific_force_g * (1.0 + options_.scale_tempco_per_c * dt) +
-                            g * options_.offset_tempco_g_per_c * dt;
-  return reading_per_mps2_ * a + truth_.bias;
+  const Eigen::Vector3d a = truth_.gravity_mps2 * specific_force_g;
+  if (!truth_.temperature || !std::isfinite(temp_c))
+    return reading_per_mps2_ * a + truth_.bias;
+  // M(T)^-1 = M^-1 D(T)^-1 with D diagonal: no inverse per sample.
+  const double dt = truth_.temperature->delta(temp_c);
+  const Eigen::Vector3d d = Eigen::Vector3d::Ones() + truth_.temperature->scale_per_c * dt;
+  return reading_per_mps2_ * a.cwiseQuotient(d) + truth_.bias_at(temp_c);
 }
 
 Eigen::Vector3d SensorModel::measure(const Eigen::Vector3d& specific_force_g, double temp_c,

@@ -1,11 +1,12 @@
 // The simulated sensor's physics: how a true specific force becomes a reading. The true error is
-// given as the Calibration that would correct it exactly, so a test can compare a solved
-// calibration with the truth field by field:
-//     reading = M^-1 (a_mps2 * (1 + scale_tempco (T - T_ref)) + g offset_tempco_g (T - T_ref)
-//                     + g noise) + b,        a_mps2 = gravity_mps2 * f_g
-// in the truth's input units (g, m/s^2, counts for a range, raw offset-binary counts). Noise and
-// temperature effects act in the acceleration domain, so they are expressed in g whatever the
-// output units; quantisation and saturation act on the reading.
+// given as the Calibration that would correct it exactly, temperature terms included, so a test
+// can compare a solved calibration with the truth field by field:
+//     reading = M(T)^-1 (a_mps2 + g noise) + b(T),        a_mps2 = gravity_mps2 * f_g
+// with M(T) = diag(1 + k (T - T0)) M and b(T) = b + c (T - T0) the truth's (Calibration::
+// matrix_at, bias_at; without truth.temperature the reading does not depend on T), in the truth's
+// input units (g, m/s^2, counts for a range, raw offset-binary counts). Noise acts in the
+// acceleration domain, in g whatever the output units; quantisation and saturation act on the
+// reading.
 //
 // A register-level chip (lib/sensor) whose range the driver changes at run time: build the model
 // with a truth in InputUnits::kG and quantize = saturate = false, then scale readings by
@@ -43,25 +44,28 @@ struct Mpu6050Tolerance {
   double scale = 0.03;                            // sensitivity +-3 %
   double cross_axis = 0.02;                       // +-2 %
   Eigen::Vector3d offset_g{0.050, 0.050, 0.080};  // zero-g offset +-50/50/80 mg
+  // Temperature terms, drawn only when `temperature` is set: zero-g level change +-35 mg (x, y)
+  // and +-60 mg (z) over 0..70 C, sensitivity change +-0.02 %/C; reference temperature T0.
+  bool temperature = false;
+  Eigen::Vector3d offset_g_per_c{0.035 / 70.0, 0.035 / 70.0, 0.060 / 70.0};
+  double scale_per_c = 0.0002;
+  double reference_c = 25.0;
 };
 
 // A random MPU6050-like true error, each term uniform within the tolerance, as the correction
-// in `units` (model kFull, sensor.kind "sim"). Deterministic from the seed.
+// in `units` (model kFull, sensor.kind "sim"). Deterministic from the seed; the temperature
+// terms come from a stream of their own, so the other terms do not depend on whether they are
+// drawn.
 Calibration random_mpu6050_error(std::uint64_t seed, InputUnits units = InputUnits::kG,
                                  int range_g = 2, double gravity_mps2 = 9.80665,
                                  const Mpu6050Tolerance& tolerance = {});
 
 struct SensorModelOptions {
   double noise_g = 0.0035;  // white noise per sample per axis (MPU6050 at 100 Hz: ~3.5 mg)
-  // Temperature effects relative to reference_temp_c (datasheet: offset ~+-0.5 mg/C on z,
-  // sensitivity +-0.02 %/C). Zero by default: the calibration model has no temperature term.
-  Eigen::Vector3d offset_tempco_g_per_c = Eigen::Vector3d::Zero();
-  double scale_tempco_per_c = 0.0;
-  double reference_temp_c = 25.0;
-  int range_g = 2;       // for saturation (and the counts scale of kCounts / kRaw truths)
-  bool quantize = true;  // round to integers for kCounts and kRaw
-  bool saturate = true;  // clamp to the range: int16 for kCounts, [0, 65535] for kRaw,
-                         // +-range_g (in the units) for kG and kMps2
+  int range_g = 2;          // for saturation (and the counts scale of kCounts / kRaw truths)
+  bool quantize = true;     // round to integers for kCounts and kRaw
+  bool saturate = true;     // clamp to the range: int16 for kCounts, [0, 65535] for kRaw,
+                            // +-range_g (in the units) for kG and kMps2
 };
 
 class SensorModel {
@@ -69,7 +73,8 @@ class SensorModel {
   // Throws accelcal::Error if truth.matrix is not invertible or an option is out of range.
   SensorModel(Calibration truth, SensorModelOptions options = {});
 
-  // The exact reading with temperature effects, without noise, quantisation or saturation.
+  // The exact reading at temp_c (NaN: the truth's reference temperature), without noise,
+  // quantisation or saturation.
   Eigen::Vector3d ideal_reading(const Eigen::Vector3d& specific_force_g, double temp_c) const;
   // A full measurement: plus noise drawn from `rng`, quantised and saturated as configured.
   // `saturated` (if given) is set to whether any axis was clamped.

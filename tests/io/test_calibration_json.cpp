@@ -131,9 +131,9 @@ TEST(CalibrationJson, TruncatedFileGivesLineAndColumn) {
 }
 
 TEST(CalibrationJson, WrongVersionAndFormatAreRefused) {
-  const json v2 = 2;
-  EXPECT_NE(load_error(with_field(json::json_pointer("/version"), &v2))
-                .find("field 'version': unsupported version 2"),
+  const json v3 = 3;
+  EXPECT_NE(load_error(with_field(json::json_pointer("/version"), &v3))
+                .find("field 'version': unsupported version 3"),
             std::string::npos);
   const json other = "something-else";
   EXPECT_NE(load_error(with_field(json::json_pointer("/format"), &other)).find("field 'format'"),
@@ -220,6 +220,119 @@ TEST(CalibrationJson, NumberNoDoubleHoldsIsAFormatErrorWithLineAndColumn) {
   }
   EXPECT_EQ(msg.rfind("cal.json:" + std::to_string(line) + ":", 0), 0u) << msg;
   EXPECT_NE(msg.find("number overflow"), std::string::npos) << msg;
+}
+
+}  // namespace
+}  // namespace accelcal::io
+
+namespace accelcal::io {
+namespace {
+
+Calibration with_temperature() {
+  Calibration c = testing::full_calibration();
+  TemperatureModel t;
+  t.reference_c = 30.0;
+  t.bias_per_c = Eigen::Vector3d(8.2, -7.5, 14.0);  // raw counts per C
+  t.scale_per_c = Eigen::Vector3d(1.5e-4, -2e-5, 9e-5);
+  t.min_seen_c = 20.0;
+  t.max_seen_c = 40.0;
+  t.predicted_mse_mg2 = {0.09, 0.001, 0.0004};
+  c.temperature = t;
+  return c;
+}
+
+std::string temperature_text_with(const char* pointer, const json* value) {
+  json j = json::parse(calibration_to_text(with_temperature()));
+  if (value == nullptr)
+    j[json::json_pointer(pointer).parent_pointer()].erase(json::json_pointer(pointer).back());
+  else
+    j[json::json_pointer(pointer)] = *value;
+  return j.dump();
+}
+
+TEST(CalibrationJsonTemperature, RoundTripsAsVersion2) {
+  const Calibration c = with_temperature();
+  const std::string text = calibration_to_text(c);
+  EXPECT_EQ(json::parse(text)["version"], 2);
+  const Calibration back = parse_calibration(text, "cal.json");
+  ASSERT_TRUE(back.temperature.has_value());
+  EXPECT_EQ(back.temperature->reference_c, 30.0);
+  EXPECT_EQ(back.temperature->bias_per_c, c.temperature->bias_per_c);
+  EXPECT_EQ(back.temperature->scale_per_c, c.temperature->scale_per_c);
+  EXPECT_EQ(back.temperature->min_seen_c, 20.0);
+  EXPECT_EQ(back.temperature->max_seen_c, 40.0);
+  EXPECT_EQ(back.temperature->predicted_mse_mg2, c.temperature->predicted_mse_mg2);
+  // The predicted error at T is the quadratic: at 50 C (dT = 20) 0.09 + 0.02 + 0.16.
+  EXPECT_NEAR(back.predicted_rms_error_mg(50.0), std::sqrt(0.27), 1e-12);
+  EXPECT_EQ(back.predicted_rms_error_mg(std::nan("")), c.quality.predicted_rms_error_mg);
+}
+
+TEST(CalibrationJsonTemperature, FilesWithoutTemperatureStayVersion1) {
+  const std::string text = calibration_to_text(testing::full_calibration());
+  EXPECT_EQ(json::parse(text)["version"], 1);
+  EXPECT_FALSE(parse_calibration(text, "cal.json").temperature.has_value());
+}
+
+TEST(CalibrationJsonTemperature, TermsTheReaderCannotMatchAreRefused) {
+  // A version 1 file with temperature terms, a version 2 file without: both refused, never
+  // read as a temperature-blind correction.
+  const json v1 = 1;
+  EXPECT_NE(load_error(temperature_text_with("/version", &v1)).find("field 'temperature'"),
+            std::string::npos);
+  EXPECT_NE(load_error(temperature_text_with("/temperature", nullptr))
+                .find("field 'temperature': missing (required in version 2)"),
+            std::string::npos);
+}
+
+TEST(CalibrationJsonTemperature, BadTemperatureFieldsAreNamed) {
+  const json null_value = nullptr;
+  const json hot = 120.0;
+  const json steep = json::array({0.02, 0.0, 0.0});
+  const json backwards = json::array({40.0, 20.0});
+  const json negative = json::array({-1.0, 0.0, 0.1});
+  struct Case {
+    const char* pointer;
+    const json* value;
+    const char* expected;
+  };
+  for (const Case& c : {
+           Case{"/temperature/reference_c", nullptr, "field 'temperature'.'reference_c': missing"},
+           Case{"/temperature/reference_c", &null_value,
+                "field 'temperature'.'reference_c': expected a finite number, got null"},
+           Case{"/temperature/reference_c", &hot,
+                "'temperature'.'reference_c': expected a "
+                "temperature in [-40, 85] C"},
+           Case{"/temperature/bias_per_c", nullptr, "field 'temperature'.'bias_per_c': missing"},
+           Case{"/temperature/scale_per_c/1", &null_value, "'temperature'.'scale_per_c'[1]"},
+           Case{"/temperature/scale_per_c", &steep, "'temperature'.'scale_per_c'[0]: a scale"},
+           Case{"/temperature/seen_c", &backwards, "'temperature'.'seen_c': expected [lowest"},
+           Case{"/temperature/predicted_mse_mg2", &negative, "'temperature'.'predicted_mse_mg2'"},
+           Case{"/orientations/0/temp_c", &hot,
+                "'orientations'[0].'temp_c': expected a "
+                "temperature"},
+           Case{"/orientations/0/temp_c", &null_value,
+                "'orientations'[0].'temp_c': expected a finite number, got null"},
+       }) {
+    const std::string msg = load_error(temperature_text_with(c.pointer, c.value));
+    EXPECT_NE(msg.find(c.expected), std::string::npos) << c.pointer << ": " << msg;
+  }
+}
+
+TEST(CalibrationTemperature, ApplyUsesTheReadingsTemperature) {
+  Calibration c = Calibration::nominal(InputUnits::kG);
+  c.bias = Eigen::Vector3d(0.01, 0.0, 0.0);
+  TemperatureModel t;
+  t.reference_c = 25.0;
+  t.bias_per_c = Eigen::Vector3d(0.001, 0.0, 0.0);
+  t.scale_per_c = Eigen::Vector3d(0.0, 0.0, 0.001);
+  c.temperature = t;
+  const Eigen::Vector3d p(0.011, 0.0, 1.0);
+  // At 35 C: bias 0.02, z scale 1.01.
+  const Eigen::Vector3d a = c.apply(p, 35.0);
+  EXPECT_NEAR(a.x(), 9.80665 * (0.011 - 0.02), 1e-12);
+  EXPECT_NEAR(a.z(), 9.80665 * 1.01, 1e-12);
+  EXPECT_EQ(c.apply(p, std::nan("")), c.apply(p));
+  EXPECT_EQ(c.apply(p, 25.0), c.apply(p));
 }
 
 }  // namespace

@@ -94,6 +94,16 @@ TEST(SampleReader, NonFiniteNumbersNameLineAndColumn) {
   }
 }
 
+TEST(SampleReader, TemperatureOutOfRangeNamesLineAndColumn) {
+  const FormatError e = parse_error("0,0,0,1,25\n0.1,0,0,1,298.15\n");  // Kelvin
+  EXPECT_EQ(e.line(), 2u);
+  EXPECT_EQ(e.column(), 11u);
+  EXPECT_NE(std::string(e.what()).find("temperature (column 5) out of range: '298.15'"),
+            std::string::npos)
+      << e.what();
+  EXPECT_EQ(parse_samples("0,0,0,1,-40\n0.1,0,0,1,85\n", "in.csv").samples[1].temp_c, 85.0);
+}
+
 TEST(SampleReader, TimeGoingBackwardsNamesTheLine) {
   const FormatError e = parse_error("0 1 2 3\n# c\n0.2 1 2 3\n0.1 1 2 3\n");
   EXPECT_EQ(e.line(), 4u);

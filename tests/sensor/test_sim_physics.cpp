@@ -63,6 +63,53 @@ TEST(SimPhysics, DriverReadsTheOperatorsPoseThroughTheTrueError) {
   EXPECT_EQ(rig.driver.counters().dropped_samples, 0u);
 }
 
+TEST(SimPhysics, TemperatureRegisterFollowsThePowerOnProfileAndTheTruthDrifts) {
+  // A ramp 20 -> 40 C over 20 s from power-on, a truth with datasheet temperature terms: the
+  // driver reads the profile through TEMP_OUT and the still reading moves as the truth says.
+  sim::OperatorScript script;
+  script.poses = sim::poses_from_directions({{0, 0, 1}}, 30.0, 1.0);
+  auto op = std::make_shared<sim::Operator>(script);
+  sim::Mpu6050Tolerance tol;
+  tol.temperature = true;
+  const Calibration truth = sim::random_mpu6050_error(11, InputUnits::kG, 2, 9.80665, tol);
+  const sim::SensorModel model(truth, chip_model_options());
+  testing::Rig rig({.rate_hz = 100, .accel_range_g = 2}, {},
+                   [](std::int64_t) { return PhysicsSample{}; });
+  const std::int64_t t0 = rig.clock.now_ns();
+  const sim::TemperatureProfile ramp{sim::TemperatureShape::kRamp, 20.0, 40.0, 300.0, 20.0};
+  rig.chip.set_physics(sim_physics(
+      op, model, {.t0_ns = t0, .noise_seed = 3, .temperature = ramp, .temperature_t0_ns = t0}));
+  ASSERT_TRUE(rig.start());
+  rig.run_until(t0 + 25 * kS);
+  ASSERT_GT(rig.samples.size(), 2000u);
+  auto mean_between = [&](double from_s, double to_s, double& temp) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    double temp_sum = 0.0;
+    int n = 0;
+    for (const auto& s : rig.samples) {
+      const double t = static_cast<double>(s.t_ns - t0) * 1e-9;
+      if (t < from_s || t > to_s)
+        continue;
+      const Sample x = to_sample(s);
+      sum += x.v;
+      temp_sum += x.temp_c;
+      ++n;
+    }
+    temp = temp_sum / n;
+    return Eigen::Vector3d(sum / n);
+  };
+  double cold_c = 0.0, warm_c = 0.0;
+  const Eigen::Vector3d cold = mean_between(0.0, 1.0, cold_c);
+  const Eigen::Vector3d warm = mean_between(21.0, 25.0, warm_c);
+  EXPECT_NEAR(cold_c, 20.5, 0.1);  // the mean over the first second of the ramp
+  EXPECT_NEAR(warm_c, 40.0, 0.01);
+  // The truth's own inverse at each temperature explains the readings (noise 3.5 mg / sqrt(n)).
+  const Eigen::Vector3d g_up(0.0, 0.0, 9.80665);
+  EXPECT_LT((truth.apply(warm, 40.0) - g_up).norm() / 9.80665, 1e-3);
+  const Eigen::Vector3d drift = warm - cold;
+  EXPECT_GT(drift.norm(), 1e-3) << "the datasheet's drift over 20 C is several mg";
+}
+
 TEST(SimPhysics, RefusesAModelThatQuantisesOrIsNotInG) {
   sim::OperatorScript script;
   script.poses = sim::six_face_poses();

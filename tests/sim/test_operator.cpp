@@ -87,16 +87,48 @@ TEST(Operator, JoltsSplitHoldsIntoTwoStillIntervals) {
 
 TEST(Operator, TemperatureWarmsUpMonotonically) {
   const Operator op(faces_script());
-  const MotionOptions m;
-  EXPECT_DOUBLE_EQ(op.temperature_c(0.0), m.temp_start_c);
+  const TemperatureProfile m = MotionOptions{}.temperature;
+  EXPECT_DOUBLE_EQ(op.temperature_c(0.0), m.start_c);
   double previous = op.temperature_c(0.0);
   for (double t = 1.0; t < 2000.0; t += 1.0) {
     const double temp = op.temperature_c(t);
     EXPECT_GT(temp, previous);
-    EXPECT_LT(temp, m.temp_end_c);
+    EXPECT_LT(temp, m.end_c);
     previous = temp;
   }
-  EXPECT_NEAR(previous, m.temp_end_c, 0.01);
+  EXPECT_NEAR(previous, m.end_c, 0.01);
+}
+
+TEST(TemperatureProfile, ConstantRampAndWarmUp) {
+  const TemperatureProfile constant = TemperatureProfile::constant(40.0);
+  EXPECT_EQ(constant.at(0.0), 40.0);
+  EXPECT_EQ(constant.at(1e5), 40.0);
+  const TemperatureProfile ramp{TemperatureShape::kRamp, 20.0, 40.0, 300.0, 100.0};
+  EXPECT_DOUBLE_EQ(ramp.at(-1.0), 20.0);
+  EXPECT_DOUBLE_EQ(ramp.at(25.0), 25.0);
+  EXPECT_DOUBLE_EQ(ramp.at(100.0), 40.0);
+  EXPECT_DOUBLE_EQ(ramp.at(500.0), 40.0);
+  const TemperatureProfile warm{TemperatureShape::kWarmUp, 20.0, 40.0, 100.0, 600.0};
+  EXPECT_NEAR(warm.at(100.0), 20.0 + 20.0 * (1.0 - std::exp(-1.0)), 1e-12);
+  for (const char* name : {"constant", "ramp", "warm-up"})
+    EXPECT_STREQ(to_string(*temperature_shape_from_string(name)), name);
+  EXPECT_FALSE(temperature_shape_from_string("sine").has_value());
+}
+
+TEST(TemperatureProfile, OutOfRangeIsRefusedNamingTheField) {
+  TemperatureProfile p;
+  p.end_c = 120.0;
+  try {
+    p.validate("sim.temperature");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("sim.temperature.end_c"), std::string::npos) << e.what();
+  }
+  p.end_c = std::nan("");
+  EXPECT_THROW(p.validate("x"), Error);
+  p = TemperatureProfile{};
+  p.tau_s = 0.0;
+  EXPECT_THROW(p.validate("x"), Error);
 }
 
 // Closed loop from one flat pose held 2 s; with `lift_s` the lift after each hold.

@@ -88,15 +88,48 @@ TEST(SensorModel, QuantisesAndSaturatesCounts) {
   EXPECT_EQ(q[0], std::round(1e-5 * 16384.0));
 }
 
-TEST(SensorModel, TemperatureShiftsOffsetAndScale) {
-  SensorModelOptions o;
-  o.offset_tempco_g_per_c = {0.0, 0.0, 0.0005};
-  o.scale_tempco_per_c = 0.0002;
-  const SensorModel model(Calibration::nominal(InputUnits::kG), o);
-  const Eigen::Vector3d cold = model.ideal_reading(Eigen::Vector3d::UnitZ(), 25.0);
-  const Eigen::Vector3d warm = model.ideal_reading(Eigen::Vector3d::UnitZ(), 35.0);
-  EXPECT_NEAR(warm.z() - cold.z(), 10 * 0.0005 + 10 * 0.0002, 1e-12);
-  EXPECT_EQ(model.ideal_reading(Eigen::Vector3d::UnitZ(), std::nan("")), cold);
+TEST(SensorModel, TemperatureTermsOfTheTruthAreInvertedExactly) {
+  for (const InputUnits units : {InputUnits::kG, InputUnits::kMps2, InputUnits::kCounts}) {
+    Mpu6050Tolerance tol;
+    tol.temperature = true;
+    const Calibration truth = random_mpu6050_error(7, units, 2, 9.81, tol);
+    ASSERT_TRUE(truth.temperature.has_value());
+    const SensorModel model(truth, {.noise_g = 0.0, .quantize = false, .saturate = false});
+    const Eigen::Vector3d f = Eigen::Vector3d(0.3, -0.5, 0.8).normalized();
+    for (const double temp : {-10.0, 25.0, 60.0}) {
+      const Eigen::Vector3d p = model.ideal_reading(f, temp);
+      EXPECT_LT((truth.apply(p, temp) - 9.81 * f).norm(), 1e-9) << temp;
+    }
+    // Temperature changes the reading; at the reference (or unknown) it is the plain truth.
+    const Eigen::Vector3d warm = model.ideal_reading(f, 60.0);
+    const Eigen::Vector3d ref = model.ideal_reading(f, truth.temperature->reference_c);
+    EXPECT_GT(std::abs(truth.apply(warm).norm() - 9.81), 1e-4);
+    EXPECT_EQ(model.ideal_reading(f, std::nan("")), ref);
+  }
+}
+
+TEST(SensorModel, TemperatureCoefficientsAreDrawnWithinTheDatasheet) {
+  Mpu6050Tolerance tol;
+  tol.temperature = true;
+  Eigen::Vector3d largest_offset = Eigen::Vector3d::Zero();
+  double largest_scale = 0.0;
+  for (std::uint64_t seed = 1; seed <= 200; ++seed) {
+    const Calibration truth = random_mpu6050_error(seed, InputUnits::kG, 2, 9.80665, tol);
+    const TemperatureModel& t = *truth.temperature;
+    EXPECT_EQ(t.reference_c, 25.0);
+    largest_offset = largest_offset.cwiseMax(t.bias_per_c.cwiseAbs());
+    largest_scale = std::max(largest_scale, t.scale_per_c.cwiseAbs().maxCoeff());
+    // The other terms do not depend on whether temperature terms are drawn.
+    const Calibration plain = random_mpu6050_error(seed, InputUnits::kG);
+    EXPECT_EQ(plain.matrix, truth.matrix);
+    EXPECT_FALSE(plain.temperature.has_value());
+  }
+  for (int axis = 0; axis < 3; ++axis) {
+    EXPECT_LE(largest_offset[axis], tol.offset_g_per_c[axis]);
+    EXPECT_GT(largest_offset[axis], 0.8 * tol.offset_g_per_c[axis]);  // spread over the range
+  }
+  EXPECT_LE(largest_scale, tol.scale_per_c);
+  EXPECT_GT(largest_scale, 0.8 * tol.scale_per_c);
 }
 
 TEST(SensorModel, RejectsASingularTruth) {

@@ -26,7 +26,7 @@ TEST(SimulatedAccelerometer, StreamCoversTheSessionAtTheRate) {
   EXPECT_EQ(samples.size(), static_cast<std::size_t>(std::ceil(duration * 200.0 - 1e-9)));
   EXPECT_DOUBLE_EQ(samples.front().t_s, 1000.0);
   EXPECT_NEAR(samples[1].t_s - samples[0].t_s, 1.0 / 200.0, 1e-12);
-  EXPECT_NEAR(samples.front().temp_c, MotionOptions{}.temp_start_c, 1e-9);
+  EXPECT_NEAR(samples.front().temp_c, MotionOptions{}.temperature.start_c, 1e-9);
   EXPECT_TRUE(acc.finished());
   EXPECT_EQ(acc.index(), samples.size());
 }

@@ -63,6 +63,31 @@ TEST(Corrector, MatchesCalibrationApplyForAFullMatrix) {
   EXPECT_TRUE(corr.matrix() == c.matrix);  // kept whole
 }
 
+TEST(Corrector, AppliesTemperatureTermsAsCalibrationApplyDoes) {
+  std::mt19937_64 rng(43);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Calibration c;
+  c.matrix << 9.9, 0.1, -0.2, 0.0, 9.7, 0.05, 0.0, 0.0, 9.8;
+  c.bias = Eigen::Vector3d(0.03, -0.04, 0.08);
+  TemperatureModel t;
+  t.reference_c = 28.0;
+  t.bias_per_c = Eigen::Vector3d(4e-4, -3e-4, 8e-4);
+  t.scale_per_c = Eigen::Vector3d(2e-4, -1e-4, 5e-5);
+  c.temperature = t;
+  const Corrector corr(c);
+  EXPECT_TRUE(corr.has_temperature());
+  for (int i = 0; i < 100; ++i) {
+    const Eigen::Vector3d p(u(rng), u(rng), u(rng));
+    const double temp = 30.0 * u(rng) + 30.0;
+    EXPECT_LT((corr.apply(p, temp) - c.apply(p, temp)).norm(), 1e-12);
+    // At 10 C from the reference the correction differs by the drift, not by rounding.
+    EXPECT_GT((c.apply(p, 38.0) - c.apply(p)).norm(), 1e-3);
+  }
+  EXPECT_EQ(corr.apply(Eigen::Vector3d(0.1, 0.2, 1.0), std::nan("")),
+            corr.apply(Eigen::Vector3d(0.1, 0.2, 1.0)));
+  EXPECT_FALSE(Corrector(Calibration{}).has_temperature());
+}
+
 TEST(NormResidualFunctor, ResidualAndJacobianMatchClosedForm) {
   std::mt19937_64 rng(42);
   const test::Truth t = test::random_mpu6050(rng);

@@ -43,6 +43,12 @@ int run_apply(const ApplyArgs& a) {
                           "the samples have gyro rates but the calibration has no gyro object "
                           "(solve it with the gyro)");
   }
+  if (cal.temperature && !in.file.has_temperature) {
+    std::cerr << fmt::format(
+        "accelcal apply: warning: {} has no temperature column; every line is corrected at the "
+        "calibration's reference temperature, {:.1f} C\n",
+        in.file.source, cal.temperature->reference_c);
+  }
   std::ofstream out_file;
   if (!a.output.empty()) {
     out_file.open(a.output, std::ios::binary | std::ios::trunc);
@@ -59,7 +65,7 @@ int run_apply(const ApplyArgs& a) {
   io::SampleWriter writer(out, wopt);
   for (std::size_t i = 0; i < in.file.samples.size(); ++i) {
     Sample& s = in.file.samples[i];
-    s.v = corrector.apply(s.v);
+    s.v = corrector.apply(s.v, s.temp_c);
     if (rates.empty())
       writer.write(s);
     else

@@ -38,9 +38,12 @@ struct SimulateArgs {
   double tremor_mg = 0.0;
   double wobble_deg = 0.0;
   bool hand_held = false;
+  std::string temp_profile = "warm-up";  // constant, ramp, warm-up
   double temp_start_c = 25.0;
   double temp_end_c = 32.0;
-  double offset_tempco_mg = 0.0;
+  double temp_tau_s = 300.0;    // warm-up time constant
+  double temp_ramp_s = 600.0;   // ramp duration
+  std::string tempco = "none";  // "datasheet": temperature coefficients drawn within it
   double dt_jitter_s = 0.0;
   std::string output;  // empty: stdout
 };
@@ -113,6 +116,23 @@ void check_ranges(const SimulateArgs& a) {
     bad("--jolts", "a probability per hold, 0 to 1");
   if (a.range_g != 2 && a.range_g != 4 && a.range_g != 8 && a.range_g != 16)
     bad("--range", "expected 2, 4, 8 or 16");
+  if (a.tempco != "none" && a.tempco != "datasheet")
+    bad("--tempco", "expected none or datasheet");
+}
+
+sim::TemperatureProfile temperature_profile(const SimulateArgs& a) {
+  const auto shape = sim::temperature_shape_from_string(a.temp_profile);
+  if (!shape)
+    throw io::FormatError("--temp-profile", "", "expected constant, ramp or warm-up");
+  sim::TemperatureProfile p{*shape, a.temp_start_c, a.temp_end_c, a.temp_tau_s, a.temp_ramp_s};
+  if (*shape == sim::TemperatureShape::kConstant)
+    p.end_c = p.start_c;
+  try {
+    p.validate("temperature");
+  } catch (const Error& e) {
+    throw io::FormatError("--temp-start/--temp-end/--temp-tau/--temp-ramp", "", e.what());
+  }
+  return p;
 }
 
 Calibration make_truth(const SimulateArgs& a, InputUnits units) {
@@ -121,7 +141,9 @@ Calibration make_truth(const SimulateArgs& a, InputUnits units) {
   if (a.perfect)
     return sim::correction_for_error(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), units,
                                      a.range_g, a.gravity_mps2);
-  return sim::random_mpu6050_error(a.seed, units, a.range_g, a.gravity_mps2);
+  sim::Mpu6050Tolerance tolerance;
+  tolerance.temperature = a.tempco == "datasheet";
+  return sim::random_mpu6050_error(a.seed, units, a.range_g, a.gravity_mps2, tolerance);
 }
 
 int run_simulate(const SimulateArgs& a) {
@@ -136,8 +158,7 @@ int run_simulate(const SimulateArgs& a) {
   if (a.wobble_deg > 0.0)
     script.motion.wobble_deg = a.wobble_deg;
   script.motion.jolt_probability = a.jolt_probability;
-  script.motion.temp_start_c = a.temp_start_c;
-  script.motion.temp_end_c = a.temp_end_c;
+  script.motion.temperature = temperature_profile(a);
 
   Calibration truth = make_truth(a, units);
   truth.created_utc = io::utc_timestamp();
@@ -147,7 +168,6 @@ int run_simulate(const SimulateArgs& a) {
   sim::SensorModelOptions model;
   model.noise_g = a.noise_mg / 1000.0;
   model.range_g = a.range_g;
-  model.offset_tempco_g_per_c = Eigen::Vector3d::Constant(a.offset_tempco_mg / 1000.0);
   sim::SamplingOptions sampling;
   sampling.rate_hz = a.rate_hz;
   sampling.dt_jitter_s = a.dt_jitter_s;
@@ -205,10 +225,16 @@ const bool registered = register_command({
       sub.add_flag("--hand-held", a->hand_held, "tremor and wobble of a hand-held sensor");
       sub.add_option("--tremor-mg", a->tremor_mg, "hand tremor, mg rms");
       sub.add_option("--wobble-deg", a->wobble_deg, "slow wander of a hand-held pose, degrees");
+      sub.add_option("--temp-profile", a->temp_profile,
+                     "temperature over the session: constant, ramp or warm-up (default)");
       sub.add_option("--temp-start", a->temp_start_c, "temperature at the start, C (25)");
-      sub.add_option("--temp-end", a->temp_end_c, "temperature it warms up to, C (32)");
-      sub.add_option("--offset-tempco-mg", a->offset_tempco_mg,
-                     "zero-g offset drift per degree C, mg (0: the model has no temperature term)");
+      sub.add_option("--temp-end", a->temp_end_c, "temperature it ends at, C (32)");
+      sub.add_option("--temp-tau", a->temp_tau_s, "warm-up time constant, s (300)");
+      sub.add_option("--temp-ramp", a->temp_ramp_s, "ramp duration, s (600)");
+      sub.add_option("--tempco", a->tempco,
+                     "temperature coefficients of the true error: none (default) or datasheet "
+                     "(offset and scale drift drawn within the MPU6050 datasheet, reference "
+                     "25 C; --truth-out writes them)");
       sub.add_option("--dt-jitter", a->dt_jitter_s, "time stamp jitter, s (0)");
       sub.add_option("-o,--output", a->output, "write the samples here instead of stdout");
       return [a] { return run_reporting_bad_input([&] { return run_simulate(*a); }); };

@@ -5,7 +5,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -68,8 +70,32 @@ struct SensorIdentity {
   std::string source;  // e.g. input file name
 };
 
+// How the correction changes with the sensor's temperature T (docs/calibration-format.md):
+//   a = D(T) M (p - b(T)),  b(T) = b + c (T - T0),  D(T) = diag(1 + k (T - T0))
+// c is the zero-g offset's drift (input units per C), k the relative drift of each corrected
+// axis' scale (per C), T0 the reference temperature (where M and b hold as they are).
+struct TemperatureModel {
+  static constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
+
+  double reference_c = 25.0;                              // T0
+  Eigen::Vector3d bias_per_c = Eigen::Vector3d::Zero();   // c
+  Eigen::Vector3d scale_per_c = Eigen::Vector3d::Zero();  // k
+  // The temperatures of the accepted orientations the terms rest on (NaN: none, e.g. a truth).
+  double min_seen_c = kUnknown;
+  double max_seen_c = kUnknown;
+  // Predicted mean squared error of the corrected acceleration at T, in mg^2, as the quadratic
+  // e0 + e1 (T - T0) + e2 (T - T0)^2 (from the covariance; NaN when not predicted).
+  std::array<double, 3> predicted_mse_mg2{kUnknown, kUnknown, kUnknown};
+
+  double delta(double temp_c) const { return temp_c - reference_c; }
+};
+
 struct Calibration {
-  static constexpr int kFormatVersion = 1;
+  // Version 2 adds `temperature`; a file without it is written as version 1, so readers that
+  // predate the temperature terms keep reading calibrations that have none, and refuse (by the
+  // version) those whose correction they could not apply.
+  static constexpr int kFormatVersion = 2;
+  static constexpr int kFormatVersionWithoutTemperature = 1;
 
   Model model = Model::kAuto;
   Eigen::Matrix3d matrix = Eigen::Matrix3d::Identity();  // M: input units -> m/s^2
@@ -88,9 +114,20 @@ struct Calibration {
   std::vector<OrientationRecord> orientations;
   std::string created_utc;  // ISO 8601, e.g. 2026-12-12T09:30:00Z
   SensorIdentity sensor;
+  std::optional<TemperatureModel> temperature;  // absent: the correction ignores temperature
 
-  // a [m/s^2] = M (p - b)
+  // a [m/s^2] = M (p - b): at the reference temperature when there are temperature terms.
   Eigen::Vector3d apply(const Eigen::Vector3d& p) const { return matrix * (p - bias); }
+  // a = M(T) (p - b(T)); a non-finite temp_c means the reference temperature.
+  Eigen::Vector3d apply(const Eigen::Vector3d& p, double temp_c) const {
+    return matrix_at(temp_c) * (p - bias_at(temp_c));
+  }
+  // M(T) = D(T) M and b(T) = b + c (T - T0); M and b without temperature terms.
+  Eigen::Matrix3d matrix_at(double temp_c) const;
+  Eigen::Vector3d bias_at(double temp_c) const;
+  // The predicted RMS error at temp_c (mg): quality.predicted_rms_error_mg without temperature
+  // terms or for a non-finite temp_c, else from temperature->predicted_mse_mg2.
+  double predicted_rms_error_mg(double temp_c) const;
 
   // The identity correction for readings in g or m/s^2 (an "uncalibrated" placeholder).
   static Calibration nominal(InputUnits units, double gravity_mps2 = 9.80665);
