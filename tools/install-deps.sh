@@ -13,6 +13,9 @@ packages=(
   i2c-tools libi2c-dev
   python3 hyperfine
   help2man pandoc   # the manual pages (man/): from --help and docs/configuration.md
+  # accelcal-mqtt (tools/mqtt) and its tests: the client library, a real broker and
+  # subscriber, openssl for test certificates, and the real gpsd clients it serves.
+  libmosquitto-dev mosquitto mosquitto-clients openssl gpsd-clients python3-gps
 )
 if [[ "${1:-}" == "--vm" ]]; then
   packages+=(qemu-system-x86 linux-image-amd64 linux-headers-amd64 linux-source-6.1

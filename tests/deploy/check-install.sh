@@ -5,7 +5,8 @@
 #                      (a full install: every room's install rules)
 #   verify DAEMON      `systemd-analyze verify` passes on the installed units, with ExecStart=
 #                      pointing at the built DAEMON binary
-#   security MAX       `systemd-analyze security --offline=yes` rates accelcald.service <= MAX
+#   security MAX [UNIT] `systemd-analyze security --offline=yes` rates UNIT (default
+#                      accelcald.service) <= MAX
 #   sysusers           the installed sysusers.d entry creates the user and groups in a new root
 # All but `files` install only the `deploy` component (units and entries), so they do not
 # depend on other rooms' programs being built.
@@ -50,12 +51,12 @@ case "$check" in
     echo "systemd-analyze verify: accelcald.service and accelcald.socket are clean"
     ;;
   security)
-    max=$1
-    out=$(systemd-analyze security --offline=yes "$units/accelcald.service" 2>&1) || true
+    max=$1 unit=${2:-accelcald.service}
+    out=$(systemd-analyze security --offline=yes "$units/$unit" 2>&1) || true
     echo "$out" | grep -E '^✗' || true
-    line=$(echo "$out" | grep 'Overall exposure level for accelcald.service' || true)
+    line=$(echo "$out" | grep "Overall exposure level for $unit" || true)
     echo "$line"
-    exposure=$(echo "$line" | sed -nE 's/.*accelcald\.service: ([0-9]+\.[0-9]+).*/\1/p')
+    exposure=$(echo "$line" | sed -nE 's/.*\.service: ([0-9]+\.[0-9]+).*/\1/p')
     if [[ -z "$exposure" ]]; then echo "$out"; echo "no exposure figure found"; exit 1; fi
     if awk -v e="$exposure" -v m="$max" 'BEGIN { exit !(e > m) }'; then
       echo "exposure $exposure is above $max"; exit 1
@@ -73,6 +74,10 @@ case "$check" in
     entry=$(grep '^accelcal:' "$root/etc/passwd") || { echo "no user accelcal"; exit 1; }
     echo "$entry"
     [[ "$entry" == *:/usr/sbin/nologin ]] || { echo "accelcal can log in"; exit 1; }
+    # The MQTT bridge's user opens the daemon's socket through group accelcal.
+    members=$(awk -F: '$1 == "accelcal" { print $4 }' "$root/etc/group")
+    [[ ",$members," == *,accelcal-mqtt,* ]] || { echo "accelcal-mqtt is not in group accelcal"; exit 1; }
+    grep '^accelcal-mqtt:.*:/usr/sbin/nologin$' "$root/etc/passwd" || { echo "no user accelcal-mqtt"; exit 1; }
     ;;
   *)
     echo "unknown check $check"; exit 2 ;;

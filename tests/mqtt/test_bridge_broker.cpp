@@ -1,0 +1,183 @@
+// accelcal-mqtt end to end: the real accelcald on its simulated sensor, a real Mosquitto on
+// 127.0.0.1 and a free port, and a real subscriber (libmosquitto). What a person running
+// boards from a dashboard relies on: the retained state, every sample in the batches, and
+// what happens when the broker goes away.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <algorithm>
+#include <thread>
+
+#include "bridge_fixture.hpp"
+#include "mosquitto_broker.hpp"
+
+namespace accelcal::test {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+const std::string kBase = "test/accelcal/";
+
+// Missing seqs between the first and last received (duplicates from QoS 1 re-sends removed).
+std::uint64_t missing_between(std::vector<std::uint64_t> seqs) {
+  std::sort(seqs.begin(), seqs.end());
+  seqs.erase(std::unique(seqs.begin(), seqs.end()), seqs.end());
+  if (seqs.empty())
+    return 0;
+  return seqs.back() - seqs.front() + 1 - seqs.size();
+}
+
+TEST(BridgeBroker, RetainedStateReachesALateSubscriberAndOfflineOnStop) {
+  TempDir dir("accelcal-mqtt");
+  DaemonProcess daemon(dir.path(), realtime_sim_config(dir.path(), 100));
+  ASSERT_TRUE(daemon.wait_ready());
+  MosquittoBroker broker(dir / "broker");
+  auto bridge =
+      start_bridge(dir.path(), "bridge", bridge_config(daemon.socket_path(), broker.port(), "b1"));
+  {
+    MqttSubscriber early(broker.port(), kBase + "b1/#", transient("early"));
+    ASSERT_TRUE(early.wait_for_topic(kBase + "b1/samples", 10s)) << bridge->log();
+  }
+  MqttSubscriber late(broker.port(), kBase + "b1/#", transient("late"));
+  auto status = late.wait_for(
+      [](const Received& r) { return r.topic == kBase + "b1/status" && r.retained; }, 5s);
+  ASSERT_TRUE(status) << bridge->log();
+  const auto s = nlohmann::json::parse(status->payload);
+  EXPECT_EQ(s.at("class"), "STATUS");
+  EXPECT_EQ(s.at("state"), "streaming");
+  EXPECT_EQ(s.at("sensor_kind"), "sim");
+  EXPECT_DOUBLE_EQ(s.at("rate_hz").get<double>(), 100.0);
+  auto calibration = late.wait_for(
+      [](const Received& r) { return r.topic == kBase + "b1/calibration" && r.retained; }, 5s);
+  ASSERT_TRUE(calibration);
+  EXPECT_EQ(nlohmann::json::parse(calibration->payload).at("class"), "CALIBRATION");
+  auto online = late.wait_for([](const Received& r) { return r.topic == kBase + "b1/online"; }, 5s);
+  ASSERT_TRUE(online);
+  EXPECT_TRUE(online->retained);
+  EXPECT_EQ(online->payload, "true");
+  auto health = late.wait_for([](const Received& r) { return r.topic == kBase + "b1/health"; }, 5s);
+  ASSERT_TRUE(health);
+  EXPECT_EQ(nlohmann::json::parse(health->payload).at("daemon"), "connected");
+
+  // A batch: samples in seq order, acc near 1 g (the simulated board lies still).
+  auto batch = late.wait_for([](const Received& r) { return r.topic == kBase + "b1/samples"; }, 5s);
+  ASSERT_TRUE(batch);
+  const auto b = nlohmann::json::parse(batch->payload);
+  ASSERT_GT(b.at("count").get<int>(), 0);
+  EXPECT_EQ(b.at("samples").size(), b.at("count").get<std::size_t>());
+  EXPECT_EQ(b.at("samples")[0][0].get<std::uint64_t>(), b.at("first_seq").get<std::uint64_t>());
+  const auto& mean = b.at("mean");
+  const double g = std::hypot(mean[0].get<double>(), mean[1].get<double>(), mean[2].get<double>());
+  EXPECT_NEAR(g, 9.81, 0.6);
+
+  bridge->signal(SIGTERM);
+  EXPECT_EQ(bridge->wait_exit(10s), 0) << bridge->log();
+  MqttSubscriber after(broker.port(), kBase + "b1/online", transient("after"));
+  auto offline = after.wait_for([](const Received& r) { return r.retained; }, 5s);
+  ASSERT_TRUE(offline);
+  EXPECT_EQ(offline->payload, "false");
+}
+
+TEST(BridgeBroker, BrokerDownAtStartThenUp) {
+  TempDir dir("accelcal-mqtt");
+  DaemonProcess daemon(dir.path(), realtime_sim_config(dir.path(), 50));
+  ASSERT_TRUE(daemon.wait_ready());
+  const int port = free_loopback_port();
+  auto bridge = start_bridge(dir.path(), "bridge", bridge_config(daemon.socket_path(), port, "b1"));
+  std::this_thread::sleep_for(2s);
+  ASSERT_TRUE(bridge->running()) << bridge->log();
+  EXPECT_NE(bridge->log().find("cannot connect"), std::string::npos) << bridge->log();
+  MosquittoBroker broker(dir / "broker", {}, port);
+  const auto up = Clock::now();
+  MqttSubscriber sub(port, kBase + "b1/status", transient("s"));
+  auto status = sub.wait_for([](const Received&) { return true; }, 10s);
+  ASSERT_TRUE(status) << bridge->log();
+  EXPECT_LT(status->at - up, 5s);
+}
+
+// The queue holds 5 sample messages; a broker away for 3 s (30 messages at 10/s) costs the
+// oldest 25, and health counts exactly the samples that never arrived.
+TEST(BridgeBroker, BoundedQueueDropsOldestSamplesAndCountsThem) {
+  TempDir dir("accelcal-mqtt");
+  DaemonProcess daemon(dir.path(), realtime_sim_config(dir.path(), 200));
+  ASSERT_TRUE(daemon.wait_ready());
+  MosquittoBroker broker(dir / "broker");
+  auto bridge =
+      start_bridge(dir.path(), "bridge",
+                   bridge_config(daemon.socket_path(), broker.port(), "b1",
+                                 "[samples]\nqueue_messages = 5\n[health]\ninterval_s = 0.5\n"));
+  MqttSubscriber sub(broker.port(), kBase + "b1/#");
+  ASSERT_TRUE(sub.wait_for_topic(kBase + "b1/samples", 10s)) << bridge->log();
+  std::this_thread::sleep_for(1s);
+  broker.kill();
+  std::this_thread::sleep_for(3s);
+  broker.start();
+  std::this_thread::sleep_for(3s);
+  bridge->signal(SIGTERM);
+  ASSERT_EQ(bridge->wait_exit(10s), 0) << bridge->log();
+  std::this_thread::sleep_for(500ms);
+  const auto messages = sub.messages();
+  const auto missing = missing_between(batch_seqs(messages, kBase + "b1/samples"));
+  const auto health = last_json(messages, kBase + "b1/health");
+  ASSERT_FALSE(health.is_null());
+  EXPECT_GT(missing, 100u);  // ~25 messages of 20 samples
+  EXPECT_EQ(health.at("samples_dropped").get<std::uint64_t>(), missing) << health.dump();
+  EXPECT_GE(health.at("broker_connects").get<int>(), 2);
+  // Events are never dropped: the daemon_connected event of the start is there once.
+  EXPECT_EQ(std::count_if(messages.begin(), messages.end(),
+                          [](const Received& r) {
+                            return r.topic == kBase + "b1/event" &&
+                                   r.payload.find("daemon_connected") != std::string::npos;
+                          }),
+            1);
+}
+
+// 60 s at 1 kHz, 10 batches per second; the broker is killed 25 s in and restarted 2 s later.
+// Every sample arrives (the queue holds 60 s); the bridge is back within 5 s of the restart.
+TEST(BridgeBrokerLong, EverySampleOfAMinuteAt1kHzThroughABrokerRestart) {
+  TempDir dir("accelcal-mqtt");
+  DaemonProcess daemon(dir.path(), realtime_sim_config(dir.path(), 1000));
+  ASSERT_TRUE(daemon.wait_ready());
+  MosquittoBroker broker(dir / "broker");
+  auto bridge = start_bridge(
+      dir.path(), "bridge",
+      bridge_config(daemon.socket_path(), broker.port(), "b1",
+                    "[samples]\nrate_hz = 10\nmax_batch = 200\n[health]\ninterval_s = 1\n"));
+  MqttSubscriber sub(broker.port(), kBase + "b1/#");
+  auto first = sub.wait_for_topic(kBase + "b1/samples", 10s);
+  ASSERT_TRUE(first) << bridge->log();
+  const auto start = Clock::now();
+  std::this_thread::sleep_for(25s);
+  broker.kill();
+  std::this_thread::sleep_for(2s);
+  broker.start();
+  const auto restarted = Clock::now();
+  std::this_thread::sleep_until(start + 60s);
+  bridge->signal(SIGTERM);
+  ASSERT_EQ(bridge->wait_exit(10s), 0) << bridge->log();
+  std::this_thread::sleep_for(1s);
+
+  const auto messages = sub.messages();
+  // Reconnected: a health message with broker_connects 2 came within 5 s of the restart.
+  auto back = std::find_if(messages.begin(), messages.end(), [&](const Received& r) {
+    return r.topic == kBase + "b1/health" && r.at > restarted &&
+           nlohmann::json::parse(r.payload).at("broker_connects").get<int>() >= 2;
+  });
+  ASSERT_NE(back, messages.end()) << bridge->log();
+  EXPECT_LT(back->at - restarted, 5s);
+
+  auto seqs = batch_seqs(messages, kBase + "b1/samples");
+  std::sort(seqs.begin(), seqs.end());
+  seqs.erase(std::unique(seqs.begin(), seqs.end()), seqs.end());
+  ASSERT_FALSE(seqs.empty());
+  const auto health = last_json(messages, kBase + "b1/health");
+  EXPECT_GE(seqs.size(), 59000u);  // 60 s at 1 kHz
+  EXPECT_EQ(missing_between(seqs), health.at("samples_dropped").get<std::uint64_t>())
+      << health.dump();
+  EXPECT_EQ(missing_between(seqs), 0u) << health.dump();
+  EXPECT_EQ(health.at("sensor_gap_samples").get<int>(), 0);
+}
+
+}  // namespace
+}  // namespace accelcal::test
