@@ -90,7 +90,7 @@ TEST(BridgeFaults, InvalidPrefixIsRefusedWithFileLineAndKey) {
   auto run =
       run_program({ACCELCAL_MQTT_PATH, "--config", (dir / "b.toml").string()}, merged_output(10s));
   EXPECT_EQ(run.exit_code, 1) << run.out;
-  EXPECT_NE(run.out.find("b.toml:10:10: [topics] prefix \"test/+/x\" contains a wildcard"),
+  EXPECT_NE(run.out.find("b.toml:9:10: [topics] prefix \"test/+/x\" contains a wildcard"),
             std::string::npos)
       << run.out;
 }

@@ -53,3 +53,26 @@ TEST(PublishQueue, EventsAreBoundedToo) {
 
 }  // namespace
 }  // namespace accelcal::mqtt
+
+namespace accelcal::mqtt {
+namespace {
+
+TEST(PublishQueue, RequeuedMessagesGoFirstAndStaleRetainedOnesAreSkipped) {
+  PublishQueue q(10);
+  q.push_samples(samples(3, 10));
+  q.push_retained({"b/status", "new", 1, true, 0});
+  // Sent earlier on a connection that broke, re-queued newest first:
+  q.requeue(samples(2, 10));
+  q.requeue(samples(1, 10));
+  q.requeue({"b/status", "old", 1, true, 0});
+  q.requeue({"b/event", "e", 1, false, 0});
+  std::vector<std::string> order;
+  while (const OutMessage* m = q.front()) {
+    order.push_back(m->payload);
+    q.pop_front();
+  }
+  EXPECT_EQ(order, (std::vector<std::string>{"e", "new", "1", "2", "3"}));
+}
+
+}  // namespace
+}  // namespace accelcal::mqtt

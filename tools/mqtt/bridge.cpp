@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <thread>
 #include <vector>
 
 #include "accelcal/error.hpp"
@@ -20,6 +21,10 @@ namespace {
 constexpr int kControlQos = 1;  // state and events are never sent at QoS 0
 constexpr auto kMaxPollWait = std::chrono::milliseconds(1000);
 constexpr auto kShutdownFlush = std::chrono::milliseconds(1500);
+// The loop runs at most this often: at 1 kHz the daemon writes a sample a millisecond, and
+// waking for each costs more than the rest of the bridge. The socket holds what comes
+// meanwhile (5 samples at 1 kHz; the daemon queues 512 per client).
+constexpr auto kMinLoopPeriod = std::chrono::milliseconds(5);
 
 double wall_now() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -174,15 +179,19 @@ void Bridge::on_broker_connected() {
 }
 
 void Bridge::on_broker_disconnected() {
-  // QoS 0 messages in flight are gone with the connection; QoS 1 ones libmosquitto re-sends.
-  for (auto it = inflight_.begin(); it != inflight_.end();) {
-    if (it->second.qos == 0) {
-      counters_.samples_lost_in_flight += it->second.samples;
-      it = inflight_.erase(it);
-    } else {
-      ++it;
-    }
-  }
+  // Nothing sent on the broken connection will be acknowledged: back to the front of the
+  // queue, in the order sent (the broker may have some of them: a subscriber can see a batch
+  // twice, never miss one).
+  std::vector<InFlight> unacknowledged;
+  for (auto& [mid, entry] : inflight_)
+    unacknowledged.push_back(std::move(entry));
+  inflight_.clear();
+  early_acks_.clear();
+  std::sort(unacknowledged.begin(), unacknowledged.end(),
+            [](const InFlight& a, const InFlight& b) { return a.order > b.order; });
+  for (auto& entry : unacknowledged)
+    queue_.requeue(std::move(entry.message));
+  counters_.messages_resent += unacknowledged.size();
 }
 
 void Bridge::on_published(int mid) {
@@ -191,8 +200,8 @@ void Bridge::on_published(int mid) {
     early_acks_.insert(mid);
     return;
   }
-  if (it->second.samples > 0) {
-    counters_.samples_published += it->second.samples;
+  if (it->second.message.samples > 0) {
+    counters_.samples_published += it->second.message.samples;
     ++counters_.sample_messages_published;
   }
   inflight_.erase(it);
@@ -248,7 +257,8 @@ void Bridge::push_health() {
       {"samples_in", counters_.samples_in},
       {"sensor_gap_samples", counters_.sensor_gap_samples},
       {"samples_published", counters_.samples_published},
-      {"samples_dropped", q.samples_dropped + counters_.samples_lost_in_flight},
+      {"samples_dropped", q.samples_dropped},
+      {"messages_resent", counters_.messages_resent},
       {"sample_messages_dropped", q.sample_messages_dropped},
       {"events_dropped", q.events_dropped},
       {"queued_sample_messages", queue_.sample_messages()},
@@ -329,7 +339,7 @@ void Bridge::drain() {
     auto mid = link_->publish(*message);
     if (!mid)
       return;  // not connected any more, or refused: kept for the next connection
-    inflight_[*mid] = {message->samples, message->qos};
+    inflight_[*mid] = {*message, ++sent_};
     queue_.pop_front();
     if (early_acks_.erase(*mid) > 0)
       on_published(*mid);
@@ -371,8 +381,10 @@ int Bridge::run() {
   next_flush_ = now + period;
   next_health_ = now + health_period;
   std::vector<pollfd> fds;
+  auto last_wake = Clock::now();
   for (;;) {
-    now = Clock::now();
+    std::this_thread::sleep_until(last_wake + kMinLoopPeriod);
+    now = last_wake = Clock::now();
     daemon_->tick(now);
     link_->tick(now);
     if (link_->fatal_error()) {

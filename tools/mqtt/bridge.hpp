@@ -30,7 +30,7 @@ struct BridgeCounters {
   std::uint64_t sensor_gap_samples = 0;  // seq gaps: samples the daemon's sensor lost
   std::uint64_t samples_published = 0;   // acknowledged by the broker (QoS 1) or sent (QoS 0)
   std::uint64_t sample_messages_published = 0;
-  std::uint64_t samples_lost_in_flight = 0;  // QoS 0 messages on a connection that broke
+  std::uint64_t messages_resent = 0;  // not acknowledged on a connection that broke
   std::uint64_t commands_accepted = 0;
   std::uint64_t commands_ignored = 0;
 };
@@ -80,13 +80,15 @@ class Bridge {
   std::optional<SampleBatcher> batcher_;
   UniqueFd signals_;
 
-  // Messages handed to libmosquitto and not yet acknowledged: mid -> samples carried (0 for
-  // other messages). Bounded by [broker] max_inflight.
+  // Messages handed to libmosquitto and not yet acknowledged, by message id, with the order
+  // they were sent in (re-queued in that order when the connection breaks). Bounded by
+  // [broker] max_inflight.
   struct InFlight {
-    std::size_t samples = 0;
-    int qos = 1;
+    OutMessage message;
+    std::uint64_t order = 0;
   };
   std::unordered_map<int, InFlight> inflight_;
+  std::uint64_t sent_ = 0;
   std::unordered_set<int> early_acks_;  // acknowledged before mosquitto_publish returned
 
   BridgeCounters counters_;

@@ -56,10 +56,7 @@ MqttLink::MqttLink(const BrokerConfig& config, std::optional<Credentials> creden
       backoff_(seconds(config.reconnect_min_s), seconds(config.reconnect_max_s)),
       protocol_(config.protocol == "v5" ? MQTT_PROTOCOL_V5 : MQTT_PROTOCOL_V311) {
   init_library();
-  mosq_.reset(mosquitto_new(config_.client_id.c_str(), true, this));
-  if (!mosq_)
-    throw SystemError(endpoint(), "cannot create the MQTT client", errno);
-  configure();
+  create_client();
 }
 
 MqttLink::~MqttLink() {
@@ -73,7 +70,11 @@ std::string MqttLink::endpoint() const {
   return fmt::format("mqtt{}://{}:{}", config_.tls ? "s" : "", config_.host, config_.port);
 }
 
-void MqttLink::configure() {
+void MqttLink::create_client() {
+  mosq_.reset(mosquitto_new(config_.client_id.c_str(), true, this));
+  if (!mosq_)
+    throw SystemError(endpoint(), "cannot create the MQTT client", errno);
+  stale_client_ = false;
   mosquitto* m = mosq_.get();
   mosquitto_int_option(m, MOSQ_OPT_PROTOCOL_VERSION, protocol_);
   mosquitto_int_option(m, MOSQ_OPT_TCP_NODELAY, 1);
@@ -130,6 +131,8 @@ void MqttLink::handle_writable() {
 }
 
 void MqttLink::start_attempt(Clock::time_point now) {
+  if (stale_client_)
+    create_client();  // here, not in lost(): that may run inside one of the client's callbacks
   const int rc =
       mosquitto_connect_async(mosq_.get(), config_.host.c_str(), config_.port, config_.keepalive_s);
   if (rc != MOSQ_ERR_SUCCESS) {
@@ -179,15 +182,15 @@ void MqttLink::lost(const std::string& why) {
   attempting_ = false;
   connected_ = false;
   if (had_socket) {
-    // Closes the socket; QoS 1 messages libmosquitto holds are sent again after reconnecting.
     mosquitto_disconnect(mosq_.get());
+    stale_client_ = true;
   }
   next_attempt_ = Clock::now() + backoff_.next();
+  if (had_socket && callbacks_.disconnected)
+    callbacks_.disconnected();
   if (was_connected) {
     ++losses_;
     spdlog::warn("{}: connection lost ({}); reconnecting", endpoint(), why);
-    if (callbacks_.disconnected)
-      callbacks_.disconnected();
   } else if (why != last_failure_) {
     spdlog::warn("{}: connection attempt failed ({}); retrying with back-off", endpoint(), why);
   }

@@ -1,8 +1,10 @@
 // The bridge's connection to the MQTT broker, on libmosquitto driven from the bridge's own
 // poll loop (mosquitto_socket / loop_read / loop_write / loop_misc): no extra thread, and
 // libmosquitto never holds more than the bridge hands it (max_inflight), so the only queue
-// that can grow is the bridge's bounded PublishQueue. Reconnects with back-off; a broker that
-// refuses the login is fatal (a wrong password does not get better by retrying).
+// that can grow is the bridge's bounded PublishQueue. Each connection gets a fresh libmosquitto
+// client, so nothing of a broken connection is re-sent behind the bridge's back: the bridge
+// re-queues what was not acknowledged. Reconnects with back-off; a broker that refuses the
+// login is fatal (a wrong password does not get better by retrying).
 #pragma once
 
 #include <chrono>
@@ -22,8 +24,9 @@ struct mosquitto_message;
 namespace accelcal::mqtt {
 
 struct LinkCallbacks {
-  std::function<void()> connected;                                      // CONNACK accepted
-  std::function<void()> disconnected;                                   // after being connected
+  std::function<void()> connected;  // CONNACK accepted
+  // The connection broke (or an attempt failed): messages not acknowledged will never be.
+  std::function<void()> disconnected;
   std::function<void(int mid)> published;                               // PUBACK (QoS 0: sent)
   std::function<void(const std::string&, const std::string&)> message;  // topic, payload
 };
@@ -71,7 +74,7 @@ class MqttLink {
   static void on_publish(mosquitto*, void* self, int mid);
   static void on_message(mosquitto*, void* self, const mosquitto_message* message);
 
-  void configure();
+  void create_client();
   void start_attempt(Clock::time_point now);
   void lost(const std::string& why);
   void after_io(int rc, const char* what);
@@ -85,6 +88,7 @@ class MqttLink {
   int protocol_;             // MQTT_PROTOCOL_V5 or MQTT_PROTOCOL_V311
   bool attempting_ = false;  // a socket exists (connecting or connected)
   bool connected_ = false;
+  bool stale_client_ = false;  // the client of a broken connection: replaced before the next
   Clock::time_point next_attempt_{};
   Clock::time_point attempt_deadline_{};
   Clock::time_point next_misc_{};

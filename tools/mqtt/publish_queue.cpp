@@ -38,6 +38,18 @@ void PublishQueue::push_samples(OutMessage message) {
   samples_.push_back(std::move(message));
 }
 
+void PublishQueue::requeue(OutMessage message) {
+  if (message.samples > 0) {
+    samples_.push_front(std::move(message));
+    return;
+  }
+  if (message.retain && std::any_of(state_.begin(), state_.end(), [&](const OutMessage& m) {
+        return m.retain && m.topic == message.topic;
+      }))
+    return;
+  state_.push_front(std::move(message));
+}
+
 const OutMessage* PublishQueue::front() const {
   if (!state_.empty())
     return &state_.front();

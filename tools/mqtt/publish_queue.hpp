@@ -35,6 +35,10 @@ class PublishQueue {
   void push_retained(OutMessage message);  // replaces a queued message of the same topic
   void push_event(OutMessage message);
   void push_samples(OutMessage message);  // drops the oldest sample message when full
+  // Puts a message that was sent on a connection that broke back at the front of its queue
+  // (call in reverse order of sending). A retained one is skipped when a newer message of its
+  // topic is queued.
+  void requeue(OutMessage message);
 
   bool empty() const { return state_.empty() && samples_.empty(); }
   // The message to send next (state and events first), without taking it; nullptr if none.
