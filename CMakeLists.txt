@@ -33,6 +33,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
+# accelcal-mqtt (tools/mqtt): the MQTT client library.
+pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
 if(ACCELCAL_WITH_IO_URING)
   pkg_check_modules(LIBURING REQUIRED IMPORTED_TARGET liburing)
 endif()

@@ -41,7 +41,7 @@ host_packages=(g++-aarch64-linux-gnu qemu-user-static dpkg-dev cmake ninja-build
                help2man pandoc)
 # Architecture-independent ones (Eigen, nlohmann-json, CLI11) are the host's packages.
 target_dev=(libceres-dev libtomlplusplus-dev libfmt-dev libspdlog-dev libgtest-dev libgmock-dev
-            libgpiod-dev libsystemd-dev liburing-dev)
+            libgpiod-dev libsystemd-dev liburing-dev libmosquitto-dev)
 
 started=$(date +%s)
 

@@ -1,6 +1,5 @@
 # accelcal-mqtt: the MQTT bridge and gpsd-dialect listener, a separate hardened process that is
 # a client of accelcald's socket (links lib/protocol only, never the daemon's folder).
-pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET GLOBAL libmosquitto)
 add_library(accelcal_mqtt_bridge STATIC bridge_config.cpp topic_names.cpp publish_queue.cpp
             sample_batcher.cpp mqtt_link.cpp daemon_link.cpp gpsd_server.cpp bridge.cpp)
 target_include_directories(accelcal_mqtt_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
