@@ -110,7 +110,10 @@ TEST(BridgeBroker, BoundedQueueDropsOldestSamplesAndCountsThem) {
   MqttSubscriber sub(broker.port(), kBase + "b1/#");
   ASSERT_TRUE(sub.wait_for_topic(kBase + "b1/samples", 10s)) << bridge->log();
   std::this_thread::sleep_for(1s);
-  broker.kill();
+  // Stopped (SIGTERM) rather than SIGKILLed: the broker then saves this test's subscriber
+  // session, which must hold what the bridge re-sends before the subscriber is back. A SIGKILL
+  // loses up to a second of that session (the subscriber's loss, not the bridge's).
+  broker.stop();
   std::this_thread::sleep_for(3s);
   broker.start();
   std::this_thread::sleep_for(3s);
@@ -133,7 +136,7 @@ TEST(BridgeBroker, BoundedQueueDropsOldestSamplesAndCountsThem) {
             1);
 }
 
-// 60 s at 1 kHz, 10 batches per second; the broker is killed 25 s in and restarted 2 s later.
+// 60 s at 1 kHz, 10 batches per second; the broker is stopped 25 s in and restarted 2 s later.
 // Every sample arrives (the queue holds 60 s); the bridge is back within 5 s of the restart.
 TEST(BridgeBrokerLong, EverySampleOfAMinuteAt1kHzThroughABrokerRestart) {
   TempDir dir("accelcal-mqtt");
@@ -149,7 +152,10 @@ TEST(BridgeBrokerLong, EverySampleOfAMinuteAt1kHzThroughABrokerRestart) {
   ASSERT_TRUE(first) << bridge->log();
   const auto start = Clock::now();
   std::this_thread::sleep_for(25s);
-  broker.kill();
+  // Stopped (SIGTERM) rather than SIGKILLed: the broker then saves this test's subscriber
+  // session, which must hold what the bridge re-sends before the subscriber is back. A SIGKILL
+  // loses up to a second of that session (the subscriber's loss, not the bridge's).
+  broker.stop();
   std::this_thread::sleep_for(2s);
   broker.start();
   const auto restarted = Clock::now();
