@@ -17,8 +17,9 @@ target_compile_definitions(test_mqtt_bridge PRIVATE
   ACCELCALD_PATH="$<TARGET_FILE:accelcald>"
   ACCELCAL_MQTT_PATH="$<TARGET_FILE:accelcal-mqtt>")
 add_dependencies(test_mqtt_bridge accelcald accelcal-mqtt)
-# The minute-long run is labelled mqtt on its own; the others are ordinary integration tests.
+# The minute-long run is labelled mqtt on its own (ctest -L mqtt); the others (about 40 s in
+# all) are ordinary integration tests. ctest -R "^Bridge" runs every one.
 gtest_discover_tests(test_mqtt_bridge TEST_FILTER "-BridgeBrokerLong.*"
-                     PROPERTIES LABELS "integration;mqtt" TIMEOUT 120 DISCOVERY_TIMEOUT 30)
+                     PROPERTIES LABELS integration TIMEOUT 120 DISCOVERY_TIMEOUT 30)
 gtest_discover_tests(test_mqtt_bridge TEST_FILTER "BridgeBrokerLong.*"
                      PROPERTIES LABELS "mqtt" TIMEOUT 180 DISCOVERY_TIMEOUT 30)
