@@ -15,7 +15,8 @@ add_library(accelcal_calib STATIC
   seed_formulation.cpp
   solve_stages.cpp
   solver.cpp
-  static_detector.cpp)
+  static_detector.cpp
+  stored_uncertainty.cpp)
 add_library(accelcal::calib ALIAS accelcal_calib)
 target_include_directories(accelcal_calib PUBLIC ${PROJECT_SOURCE_DIR}/lib)
 target_link_libraries(accelcal_calib PUBLIC accelcal::core Eigen3::Eigen Ceres::ceres
