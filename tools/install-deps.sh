@@ -16,6 +16,7 @@ packages=(
   # accelcal-mqtt (tools/mqtt) and its tests: the client library, a real broker and
   # subscriber, openssl for test certificates, and the real gpsd clients it serves.
   libmosquitto-dev mosquitto mosquitto-clients openssl gpsd-clients python3-gps
+  python3-matplotlib chromium   # the report (docs/report.md) and its browser test
 )
 if [[ "${1:-}" == "--vm" ]]; then
   packages+=(qemu-system-x86 linux-image-amd64 linux-headers-amd64 linux-source-6.1

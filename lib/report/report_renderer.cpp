@@ -103,8 +103,10 @@ void check_output_path(const fs::path& output) {
   if (fs::is_directory(output))
     throw Error(output.string(), "is a directory; name the HTML file to write");
   const fs::path dir = output.parent_path().empty() ? fs::path(".") : output.parent_path();
-  if (!fs::is_directory(dir))
+  if (!fs::exists(dir))
     throw Error(output.string(), "cannot write: directory '" + dir.string() + "' does not exist");
+  if (!fs::is_directory(dir))
+    throw Error(output.string(), "cannot write: '" + dir.string() + "' is not a directory");
   if (::access(dir.c_str(), W_OK) != 0)
     throw SystemError(output.string(), "cannot write in directory '" + dir.string() + "'", errno);
 }

@@ -7,9 +7,10 @@ add_executable(test_solver
   test_priors.cpp
   test_seed_formulation.cpp
   test_solver_recovery.cpp
+  test_stored_uncertainty.cpp
   test_xsens.cpp)
-target_link_libraries(test_solver PRIVATE accelcal::calib accelcal::sim accelcal_warnings
-                      GTest::gtest_main)
+target_link_libraries(test_solver PRIVATE accelcal::calib accelcal::sim accelcal::io
+                      accelcal_warnings GTest::gtest_main)
 target_compile_definitions(test_solver PRIVATE
                            ACCELCAL_SHARED_DATA_DIR="${ACCELCAL_SHARED_DATA_DIR}")
 include(GoogleTest)

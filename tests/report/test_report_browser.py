@@ -1,0 +1,297 @@
+#!/usr/bin/python3
+"""The calibration report as a person sees it: a simulated session is solved and reported by
+the real `accelcal`, the HTML is loaded by headless Chromium at a phone and a desktop width, and
+the test checks that the page loaded without console messages, is self-contained (no script, no
+external file), that every figure is present and non-empty in the rendered DOM and the
+screenshot, and that the numbers shown equal those in the calibration JSON.
+
+Usage: test_report_browser.py PATH/TO/accelcal    (exit 77: skipped, chromium or matplotlib
+missing; tools/install-deps.sh installs both)
+       test_report_browser.py --bad-input PATH/TO/accelcal   (clear errors, nothing left behind)
+"""
+
+import html.parser
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+SKIP = 77
+WIDTHS = {"phone": (390, 3000), "desktop": (1280, 3000)}
+
+
+def fail(message):
+    print(f"FAIL: {message}", file=sys.stderr)
+    sys.exit(1)
+
+
+def run(argv, **kwargs):
+    p = subprocess.run(argv, capture_output=True, text=True, timeout=300, **kwargs)
+    return p
+
+
+class ReportDom(html.parser.HTMLParser):
+    """What the test reads back from Chromium's DOM: figures (and how much each draws), the
+    marked numbers, the cells of the hold table, anything that would load from outside."""
+
+    def __init__(self):
+        super().__init__()
+        self.figures = {}        # data-figure -> number of drawing elements inside
+        self.viewboxes = {}
+        self.values = {}         # data-value -> text
+        self.residuals = {}      # hold index -> text of its residual cell
+        self.external = []       # script, link, img, iframe, url(...) references
+        self._figure = None
+        self._depth = 0
+        self._value = None
+        self._hold = None
+        self._residual = False
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag in ("script", "link", "iframe", "img", "object", "embed"):
+            self.external.append(f"<{tag} {a}>")
+        if tag == "svg" and "data-figure" in a and self._figure is None:
+            self._figure = a["data-figure"]
+            self.figures[self._figure] = 0
+            self.viewboxes[self._figure] = a.get("viewbox") or a.get("viewBox") or ""
+            self._depth = 0
+        elif self._figure is not None:
+            if tag == "svg":
+                self._depth += 1
+            if tag in ("path", "image", "use", "rect", "polyline", "text"):
+                self.figures[self._figure] += 1
+            href = a.get("xlink:href") or a.get("href") or ""
+            if href and not href.startswith(("#", "data:")):
+                self.external.append(f"{self._figure}: href {href[:60]}")
+        if "data-value" in a:
+            self._value = a["data-value"]
+            self.values[self._value] = ""
+        if tag == "tr" and "data-hold" in a:
+            self._hold = int(a["data-hold"])
+        if tag == "td" and "residual" in (a.get("class") or "").split():
+            self._residual = True
+            self.residuals[self._hold] = ""
+
+    def handle_endtag(self, tag):
+        if tag == "svg" and self._figure is not None:
+            if self._depth == 0:
+                self._figure = None
+            else:
+                self._depth -= 1
+        if tag in ("div", "b", "span"):
+            self._value = None
+        if tag == "td":
+            self._residual = False
+        if tag == "tr":
+            self._hold = None
+
+    def handle_data(self, data):
+        if self._value is not None:
+            self.values[self._value] += data
+        if self._residual:
+            self.residuals[self._hold] += data
+
+
+def chromium_binary():
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+def chromium(binary, url, profile, extra):
+    return run([binary, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
+                "--no-first-run", "--disable-extensions", f"--user-data-dir={profile}",
+                "--enable-logging=stderr", "--v=0", *extra, url])
+
+
+def png_size(path):
+    with open(path, "rb") as f:
+        head = f.read(24)
+    if head[:8] != b"\x89PNG\r\n\x1a\n":
+        fail(f"{path}: not a PNG")
+    return int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+
+
+def distinct_colours(path):
+    """How many colours the screenshot has (a blank or failed page has one or two)."""
+    try:
+        from PIL import Image  # python3-pil comes with python3-matplotlib
+    except ImportError:
+        return None
+    with Image.open(path) as im:
+        colours = im.convert("RGB").getcolors(maxcolors=1 << 20)
+    return len(colours) if colours else 1 << 20
+
+
+def simulate_and_solve(accelcal, tmp, units="g"):
+    rec = os.path.join(tmp, f"session-{units}.csv")
+    cal_path = os.path.join(tmp, f"cal-{units}.json")
+    with open(rec, "w") as out:
+        p = subprocess.run([accelcal, "simulate", "--seed", "7", "--poses", "12", "--hand-held",
+                            "--units", units], stdout=out, stderr=subprocess.PIPE, text=True)
+    if p.returncode != 0:
+        fail(f"simulate: {p.stderr}")
+    p = run([accelcal, "solve", rec, "-o", cal_path, "-q"])
+    if p.returncode != 0:
+        fail(f"solve: exit {p.returncode}: {p.stderr}")
+    return rec, cal_path
+
+
+def expect_refused(accelcal, args, code, words, output, env=None):
+    p = run([accelcal, "report", *args], env=env)
+    if p.returncode != code:
+        fail(f"report {args}: exit {p.returncode}, expected {code}: {p.stderr}")
+    for w in words:
+        if w not in p.stderr:
+            fail(f"report {args}: the message does not say {w!r}: {p.stderr}")
+    print(f"refused as expected: {p.stderr.strip()}")
+
+
+def bad_input(accelcal):
+    """Bad input gets a clear error and leaves nothing behind (no partial or temporary file)."""
+    with tempfile.TemporaryDirectory(prefix="accelcal report ") as tmp:
+        rec, cal_path = simulate_and_solve(accelcal, tmp)
+        out_dir = os.path.join(tmp, "out")
+        os.mkdir(out_dir)
+        out = os.path.join(out_dir, "report.html")
+
+        with open(cal_path) as f:
+            cal = json.load(f)
+        cal["orientations"] = []
+        bare = os.path.join(tmp, "bare.json")
+        with open(bare, "w") as f:
+            json.dump(cal, f)
+        expect_refused(accelcal, [bare, "-o", out], 2, [bare, "field orientations", "no orientations"],
+                       out)
+
+        counts_rec, _ = simulate_and_solve(accelcal, tmp, "counts")
+        expect_refused(accelcal, [cal_path, "--recording", counts_rec, "-o", out], 2,
+                       [counts_rec, "counts", "calibration corrects readings in g"], out)
+        # Without its '# units:' comment the mismatch is seen in the magnitudes.
+        unlabelled = os.path.join(tmp, "unlabelled.csv")
+        with open(counts_rec) as src, open(unlabelled, "w") as dst:
+            dst.writelines(line for line in src if not line.startswith("#"))
+        expect_refused(accelcal, [cal_path, "--recording", unlabelled, "-o", out], 2,
+                       [unlabelled, "does not match the calibration"], out)
+
+        not_a_dir = os.path.join(tmp, "file.txt")
+        open(not_a_dir, "w").close()
+        expect_refused(accelcal, [cal_path, "-o", os.path.join(not_a_dir, "r.html")], 1,
+                       ["is not a directory"], None)
+        expect_refused(accelcal, [cal_path, "-o", os.path.join(tmp, "no", "r.html")], 1,
+                       ["does not exist"], None)
+        expect_refused(accelcal, [cal_path, "-o", out_dir], 1, ["is a directory"], None)
+        if os.listdir(out_dir):
+            fail(f"refused reports left files behind: {os.listdir(out_dir)}")
+
+        # A renderer that fails half-way (output written, then a crash) leaves the old report.
+        with open(out, "w") as f:
+            f.write("the previous report")
+        broken = os.path.join(tmp, "broken_renderer.py")
+        with open(broken, "w") as f:
+            f.write("import sys\nopen(sys.argv[2], 'w').write('<html>half')\n"
+                    "sys.exit('renderer crashed')\n")
+        env = dict(os.environ, ACCELCAL_REPORT_RENDERER=broken)
+        expect_refused(accelcal, [cal_path, "-o", out], 1, ["renderer failed"], out, env=env)
+        with open(out) as f:
+            if f.read() != "the previous report":
+                fail("a failed render replaced the previous report")
+        if os.listdir(out_dir) != ["report.html"]:
+            fail(f"a failed render left files behind: {os.listdir(out_dir)}")
+    print("ok")
+    return 0
+
+
+def main(argv):
+    if len(argv) == 3 and argv[1] == "--bad-input":
+        return bad_input(argv[2])
+    if len(argv) != 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    accelcal = argv[1]
+    browser = chromium_binary()
+    if browser is None:
+        print("SKIP: no chromium (tools/install-deps.sh installs it)")
+        return SKIP
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        print("SKIP: no python3-matplotlib (tools/install-deps.sh installs it)")
+        return SKIP
+
+    with tempfile.TemporaryDirectory(prefix="accelcal report ") as tmp:  # a path with a space
+        rec, cal_path = simulate_and_solve(accelcal, tmp)
+        report = os.path.join(tmp, "report.html")
+        p = run([accelcal, "report", cal_path, "--recording", rec, "--history", cal_path,
+                 "-o", report])
+        if p.returncode != 0:
+            fail(f"report: exit {p.returncode}: {p.stderr}")
+        with open(cal_path) as f:
+            cal = json.load(f)
+
+        url = "file://" + report.replace(" ", "%20")
+        for name, (width, height) in WIDTHS.items():
+            profile = os.path.join(tmp, f"profile-{name}")
+            shot = os.path.join(tmp, f"{name}.png")
+            p = chromium(browser, url, profile,
+                         [f"--window-size={width},{height}", f"--screenshot={shot}"])
+            console = [line for line in p.stderr.splitlines() if ":CONSOLE" in line]
+            if console:
+                fail(f"{name}: console messages while loading:\n" + "\n".join(console))
+            if not os.path.exists(shot):
+                fail(f"{name}: no screenshot: {p.stderr[-2000:]}")
+            if png_size(shot) != (width, height):
+                fail(f"{name}: screenshot is {png_size(shot)}, asked {width}x{height}")
+            colours = distinct_colours(shot)
+            if colours is not None and colours < 50:
+                fail(f"{name}: the screenshot has {colours} colours: a blank page?")
+            print(f"{name}: {width}x{height} screenshot, {colours} colours, no console message")
+
+            p = chromium(browser, url, profile, [f"--window-size={width},{height}",
+                                                 "--dump-dom"])
+            if p.returncode != 0 or "</html>" not in p.stdout:
+                fail(f"{name}: --dump-dom failed: {p.stderr[-2000:]}")
+            dom = ReportDom()
+            dom.feed(p.stdout)
+            check_dom(dom, cal, name)
+    print("ok")
+    return 0
+
+
+def check_dom(dom, cal, name):
+    if dom.external:
+        fail(f"{name}: the report is not self-contained: {dom.external[:5]}")
+    expected = {"orientations", "error-map", "residuals", "recording-1", "history"}
+    missing = expected - set(dom.figures)
+    if missing:
+        fail(f"{name}: figures missing from the page: {sorted(missing)} (have "
+             f"{sorted(dom.figures)})")
+    for figure, drawn in dom.figures.items():
+        box = [float(v) for v in dom.viewboxes[figure].replace(",", " ").split()] or [0, 0, 0, 0]
+        if drawn < 20 or len(box) != 4 or box[2] <= 0 or box[3] <= 0:
+            fail(f"{name}: figure {figure} is empty ({drawn} elements, viewBox {box})")
+    shown = dom.values.get("predicted_rms_error_mg", "").split()
+    predicted = f'{cal["quality"]["predicted_rms_error_mg"]:.3f}'
+    if not shown or shown[0] != predicted:
+        fail(f"{name}: predicted error shown {shown}, calibration JSON says {predicted}")
+    shown_map = dom.values.get("error_map_rms_mg", "").strip()
+    if shown_map != predicted:
+        fail(f"{name}: the error map's RMS shows {shown_map}, calibration JSON says {predicted}")
+    orientations = cal["orientations"]
+    if len(dom.residuals) != len(orientations):
+        fail(f"{name}: {len(dom.residuals)} hold rows, calibration has {len(orientations)}")
+    for i, o in enumerate(orientations, start=1):
+        want = f'{o["residual_mg"]:+.3f}'
+        if dom.residuals.get(i, "").strip() != want:
+            fail(f"{name}: hold {i} residual shown {dom.residuals.get(i)!r}, JSON says {want}")
+    print(f"{name}: {len(dom.figures)} figures, predicted {predicted} mg and "
+          f"{len(orientations)} residuals as in the JSON")
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

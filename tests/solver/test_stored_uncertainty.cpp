@@ -1,0 +1,90 @@
+// calib::stored_uncertainty rebuilds the solver's uncertainty from what a calibration file
+// stores: every figure it gives must equal the solver's own (which saw the internal
+// parameters), also after the calibration went through its JSON text, in any input units.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "calib/error_metric.hpp"
+#include "calib/next_best.hpp"
+#include "calib/solver.hpp"
+#include "calib/stored_uncertainty.hpp"
+#include "io/calibration_json.hpp"
+#include "sim_holds.hpp"
+
+namespace accelcal::calib {
+namespace {
+
+struct Case {
+  Model model;
+  InputUnits units;
+  int holds;
+};
+
+class StoredUncertaintyTest : public ::testing::TestWithParam<Case> {
+ protected:
+  SolveResult solve_case(const Case& c, std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    const test::Truth truth = test::random_mpu6050(rng);
+    std::vector<Orientation> holds;
+    // g: as read; counts: 16384 per g; raw: offset-binary counts (no known zero).
+    const double scale = c.units == InputUnits::kG ? 1.0 : 16384.0;
+    const Eigen::Vector3d offset =
+        c.units == InputUnits::kRaw ? Eigen::Vector3d::Constant(32768.0) : Eigen::Vector3d::Zero();
+    for (int i = 0; i < c.holds; ++i)
+      holds.push_back(test::make_hold(truth, test::random_direction(rng), {}, rng, scale, offset));
+    SolverOptions o;
+    o.model = c.model;
+    o.units = c.units;
+    return solve(holds, o);
+  }
+};
+
+TEST_P(StoredUncertaintyTest, FiguresEqualTheSolversAfterTheFileRoundTrip) {
+  SolveResult r = solve_case(GetParam(), 7);
+  ASSERT_GT(r.calibration.covariance.size(), 0) << r.reason;
+  r.calibration.sensor.kind = "sim";
+  const Calibration cal = io::parse_calibration(io::calibration_to_text(r.calibration), "cal");
+  const auto s = stored_uncertainty(cal);
+  ASSERT_TRUE(s.has_value());
+  const double stored = cal.quality.predicted_rms_error_mg;
+  EXPECT_NEAR(predicted_rms_error_mg(*s), stored, 1e-6 * stored);
+
+  // The map's directions average (in the mean square) to the figure over the sphere.
+  double sum = 0.0;
+  const auto points = fibonacci_sphere(kErrorMetricDirections);
+  for (const auto& u : points)
+    sum += std::pow(predicted_error_mg(*s, u), 2);
+  EXPECT_NEAR(std::sqrt(sum / static_cast<double>(points.size())), stored, 1e-3 * stored);
+
+  for (const OrientationRecord& o : cal.orientations) {
+    const HoldFit fit = hold_fit(cal, o);
+    EXPECT_NEAR(fit.residual_mg, o.residual_mg, 1e-6 + 1e-6 * std::abs(o.residual_mg));
+    EXPECT_GT(fit.noise_mg, 0.0);
+    EXPECT_NEAR(fit.up.norm(), 1.0, 1e-12);
+  }
+
+  const NextBestPose next = stored_next_best(cal, *s);
+  EXPECT_GT(next.direction.dot(r.next_best_direction), 0.999)
+      << next.direction.transpose() << " vs " << r.next_best_direction.transpose();
+  EXPECT_NEAR(next.predicted_rms_mg, r.next_best_predicted_mg, 1e-3 * r.next_best_predicted_mg);
+  EXPECT_NEAR(next.current_rms_mg, stored, 1e-6 * stored);
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, StoredUncertaintyTest,
+                         ::testing::Values(Case{Model::kAuto, InputUnits::kG, 6},
+                                           Case{Model::kAuto, InputUnits::kCounts, 14},
+                                           Case{Model::kFull, InputUnits::kRaw, 16},
+                                           Case{Model::kBiasScale, InputUnits::kG, 8},
+                                           Case{Model::kPaper, InputUnits::kG, 5}));
+
+TEST(StoredUncertainty, NoneWithoutACovariance) {
+  Calibration cal = Calibration::nominal(InputUnits::kG);
+  EXPECT_FALSE(stored_uncertainty(cal).has_value());
+  cal.parameter_names = {"m00", "m11", "q22"};
+  cal.covariance = Eigen::MatrixXd::Identity(3, 3);
+  EXPECT_FALSE(stored_uncertainty(cal).has_value()) << "an unknown parameter name";
+}
+
+}  // namespace
+}  // namespace accelcal::calib
