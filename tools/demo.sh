@@ -5,19 +5,22 @@
 # follows the daemon's next-orientation guidance (closed loop), then shows corrected samples
 # and the achieved error against the simulator's truth. For contrast, a second session where
 # the operator only turns the sensor through the six faces.
-# Usage: tools/demo.sh [--seed N] [--time-scale X] [--build-dir DIR]
+# Usage: tools/demo.sh [--seed N] [--time-scale X] [--build-dir DIR] [--report FILE]
+# (--report: where the guided session's report goes, default ./accelcal-demo-report.html)
 #   --time-scale X  simulated seconds per real second (default 4; 1 = real time)
 # Exits non-zero when a step fails (build, daemon, or no acceptable calibration).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build="$here/build"
 seed=$(( $(date +%s) % 100000 ))
+report="$PWD/accelcal-demo-report.html"
 time_scale=4
 while (($#)); do
   case "$1" in
     --seed) seed=$2; shift 2 ;;
     --time-scale) time_scale=$2; shift 2 ;;
     --build-dir) build=$2; shift 2 ;;
+    --report) report=$2; shift 2 ;;
     -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
     *) echo "demo: unknown argument $1" >&2; exit 2 ;;
   esac
@@ -100,6 +103,9 @@ echo "== Corrected samples, sensor lying still (accelctl watch --count 5)"
 echo
 echo "== The stored calibration against the simulator's truth"
 "$accelctl" --socket "$sock" show --truth "$work/truth.json" | tail -2
+echo
+echo "== The session's report (accelctl report): open it in a browser, or print it"
+"$accelctl" --socket "$sock" report -o "$report"
 stop_daemon
 
 echo

@@ -153,6 +153,9 @@ int cmd_calibrate(const Common& c, bool start, double max_wait_s) {
                                result->reason));
         if (!result->calibration.is_null())
           std::cout << format_calibration(result->calibration);
+        if (result->accepted)
+          std::cout
+              << "its report (figures, to print): accelctl report -o calibration-report.html\n";
       }
       return result->accepted ? kExitOk : (g_stop ? kExitInterrupted : kExitRejected);
     }

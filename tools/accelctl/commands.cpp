@@ -194,10 +194,14 @@ int cmd_control(const Common& c, const std::string& name) {
   return kExitOk;
 }
 
-int cmd_show(const Common& c, const std::string& truth_file) {
+protocol::CalibrationInfo fetch_calibration(const Common& c) {
   Connection connection = connect(c);
   connection.send(command(CommandKind::kCalibration));
-  const protocol::CalibrationInfo info = reply<protocol::CalibrationInfo>(connection, c);
+  return reply<protocol::CalibrationInfo>(connection, c);
+}
+
+int cmd_show(const Common& c, const std::string& truth_file) {
+  const protocol::CalibrationInfo info = fetch_calibration(c);
   if (c.json) {
     if (info.calibration.is_null())
       throw Error("accelcald", "no calibration stored");

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <string>
 
+#include "protocol/messages.hpp"
+
 namespace accelcal::accelctl {
 
 inline constexpr int kExitOk = 0;
@@ -19,6 +21,9 @@ struct Common {
   bool json = false;
 };
 
+// Connects and asks ?CALIBRATION; (shared by show and report).
+protocol::CalibrationInfo fetch_calibration(const Common& c);
+
 int cmd_status(const Common& c);
 // shm: samples from the daemon's shared-memory ring (SAMPLE_RING), other objects from the socket.
 int cmd_watch(const Common& c, bool raw, bool binary, bool shm, std::uint64_t count);
@@ -27,6 +32,9 @@ int cmd_control(const Common& c, const std::string& command);  // "FINISH", "CAN
 // truth_file: a simulated sensor's true error (calibration JSON): also prints the error the
 // stored calibration achieves against it, over all directions.
 int cmd_show(const Common& c, const std::string& truth_file);
+// The report of the stored calibration (its kept holds included) as HTML in `output`, and/or
+// its numbers as JSON in `document`.
+int cmd_report(const Common& c, const std::string& output, const std::string& document);
 int cmd_record(const Common& c, const std::string& file, std::uint64_t count, double duration_s);
 
 }  // namespace accelcal::accelctl

@@ -51,6 +51,12 @@ int main(int argc, char** argv) {
       "--truth", truth,
       "simulator's true error (calibration JSON): print the achieved error against it");
 
+  std::string report_output, report_document;
+  auto* report = app.add_subcommand(
+      "report", "write the report of the stored calibration (HTML, figures; docs/report.md)");
+  report->add_option("-o,--output", report_output, "the HTML file to write (atomically)");
+  report->add_option("--json", report_document, "also write the report's numbers as JSON here");
+
   std::string file;
   double duration_s = 0.0;
   auto* record =
@@ -78,6 +84,8 @@ int main(int argc, char** argv) {
       return cmd_control(common, "CANCEL");
     if (show->parsed())
       return cmd_show(common, truth);
+    if (report->parsed())
+      return cmd_report(common, report_output, report_document);
     if (record->parsed())
       return cmd_record(common, file, count, duration_s);
   } catch (const accelcal::Error& e) {
