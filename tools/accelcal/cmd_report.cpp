@@ -4,6 +4,7 @@
 
 #include <iostream>
 
+#include "accelcal/json_text.hpp"
 #include "cmd_pipeline.hpp"
 #include "command.hpp"
 #include "io/atomic_file.hpp"
@@ -32,7 +33,8 @@ int run_report(const ReportArgs& a) {
   report::ReportInputs in;
   in.calibration = io::load_calibration(a.calibration);
   in.calibration_source = a.calibration;
-  in.calibration_json = nlohmann::json::parse(io::read_whole_file(a.calibration));
+  // Already validated by load_calibration; read again for the sections it does not model.
+  in.calibration_json = parse_json_text(io::read_whole_file(a.calibration));
   for (const std::string& path : a.recordings)
     in.recordings.push_back(io::read_samples(path));
   for (const std::string& path : a.history) {

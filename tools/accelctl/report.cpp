@@ -5,6 +5,7 @@
 
 #include <iostream>
 
+#include "accelcal/error.hpp"
 #include "commands.hpp"
 #include "io/atomic_file.hpp"
 #include "io/calibration_json.hpp"
