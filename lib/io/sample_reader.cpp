@@ -276,9 +276,8 @@ SampleFile parse_samples(std::string_view text, const std::string& source) {
       s.temp_c = v[col];
       // The MPU6050's operating range: anything else is a unit mix-up (Kelvin, raw counts).
       if (s.temp_c < -40.0 || s.temp_c > 85.0)
-        c.fail(starts[col], "temperature (column " + std::to_string(expected) +
-                                ") out of range: " + quoted(token_at(starts[col], c.end)) +
-                                " (expected -40 to 85 C)");
+        c.fail(starts[col], "temperature (column " + std::to_string(expected) + ") out of range: " +
+                                quoted(token_at(starts[col], c.end)) + " (expected -40 to 85 C)");
     }
     file.lines.push_back(static_cast<std::uint32_t>(c.line));
   }
