@@ -64,6 +64,16 @@ UniqueFd bind_socket(const SocketConfig& config, const PeerPolicy& policy) {
 }
 
 constexpr std::size_t kMaxIov = 64;
+// accept() out of resources: the listening socket's first pause, its longest, and how often a
+// lasting episode is logged again.
+constexpr std::chrono::milliseconds kAcceptFirstPause{50};
+constexpr std::chrono::milliseconds kAcceptMaxPause{2000};
+constexpr std::chrono::seconds kAcceptLogInterval{60};
+
+// Errors of one pending connection (it is gone; the next one may be fine).
+bool is_per_connection_error(int error) {
+  return error == ECONNABORTED || error == EPROTO || error == EPERM || error == EINTR;
+}
 // Control messages are never dropped, but a client that lets this many pile up is gone.
 constexpr std::size_t kControlSlack = 256;
 
@@ -92,6 +102,9 @@ Server::Server(EventLoop& loop, const SocketConfig& config, std::string release,
   loop_.add_fd(
       listen_fd_.get(), EPOLLIN, [this](std::uint32_t) { accept_clients(); },
       "listening socket " + config_.path);
+  loop_.add_fd(
+      accept_retry_.fd(), EPOLLIN, [this](std::uint32_t) { resume_accepting(); },
+      "accept retry timer");
   end_of_event_ = loop_.add_end_of_event([this] { finish_event(); });
 }
 
@@ -102,6 +115,7 @@ Server::~Server() {
       loop_.remove_fd(client->fd.get());
   }
   loop_.remove_fd(listen_fd_.get());
+  loop_.remove_fd(accept_retry_.fd());
   if (owns_path_)
     ::unlink(config_.path.c_str());
 }
@@ -127,9 +141,20 @@ void Server::accept_clients() {
   for (;;) {
     UniqueFd fd(::accept4(listen_fd_.get(), nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC));
     if (!fd) {
-      if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)
-        spdlog::warn("{}: accept failed: {}", config_.path, std::strerror(errno));
+      const int error = errno;
+      if (error == EAGAIN || error == EWOULDBLOCK)
+        return;
+      if (is_per_connection_error(error))
+        continue;
+      accept_failed(error);
       return;
+    }
+    if (accept_trouble_) {
+      const auto lasted =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - accept_trouble_->since);
+      spdlog::info("{}: accepting clients again after {:.1f} s ({} failed accept calls)",
+                   config_.path, lasted.count(), accept_trouble_->failures);
+      accept_trouble_.reset();
     }
     if (client_count() >= config_.max_clients) {
       ++stats_.refused_full;
@@ -163,6 +188,37 @@ void Server::accept_clients() {
     if (on_connect_)
       on_connect_(id);
   }
+}
+
+void Server::accept_failed(int error) {
+  ++stats_.accept_failures;
+  ++stats_.accept_pauses;
+  const auto now = std::chrono::steady_clock::now();
+  if (!accept_trouble_) {
+    accept_trouble_ = AcceptTrouble{now, now, kAcceptFirstPause, 0};
+    spdlog::warn(
+        "{}: cannot accept new clients: {} ({} connected); retrying from every {} ms to every {} "
+        "s while this lasts",
+        config_.path, std::strerror(error), client_count(), kAcceptFirstPause.count(),
+        std::chrono::duration<double>(kAcceptMaxPause).count());
+  } else {
+    accept_trouble_->backoff = std::min(accept_trouble_->backoff * 2, kAcceptMaxPause);
+    if (now - accept_trouble_->last_logged >= kAcceptLogInterval) {
+      accept_trouble_->last_logged = now;
+      spdlog::warn("{}: still cannot accept new clients: {} ({} failed calls in {:.0f} s)",
+                   config_.path, std::strerror(error), accept_trouble_->failures + 1,
+                   std::chrono::duration<double>(now - accept_trouble_->since).count());
+    }
+  }
+  ++accept_trouble_->failures;
+  // Out of the loop until the timer: the pending connection keeps the socket readable.
+  loop_.modify_fd(listen_fd_.get(), 0);
+  accept_retry_.arm(accept_trouble_->backoff, std::chrono::nanoseconds(0));
+}
+
+void Server::resume_accepting() {
+  accept_retry_.consume();
+  loop_.modify_fd(listen_fd_.get(), EPOLLIN);
 }
 
 void Server::on_client_event(ClientId id, std::uint32_t events) {

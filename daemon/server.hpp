@@ -14,8 +14,16 @@
 // A client whose socket is full waits for EPOLLOUT and is flushed from there. A client closed
 // during an event (by a failed write, a full queue, EOF) is forgotten only at its end, so no
 // handler ever holds a reference to a freed client.
+//
+// When accept() fails for want of resources (the process is out of fds: EMFILE, ENFILE, ...),
+// the pending connection stays in the listen backlog and the listening socket stays readable,
+// so a level-triggered loop would call accept() again at once, for ever. Instead the listening
+// socket is taken out of the loop for a while (50 ms, doubling up to 2 s while it goes on) and
+// tried again from a timer; the episode is logged when it starts, at most once a minute while it
+// lasts, and when it ends, and counted in ServerStats. Connected clients are served throughout.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -29,6 +37,7 @@
 #include "accelcal/unique_fd.hpp"
 #include "daemon/config.hpp"
 #include "daemon/event_loop.hpp"
+#include "daemon/loop_sources.hpp"
 #include "daemon/peer_access.hpp"
 #include "daemon/socket_batch.hpp"
 #include "protocol/command.hpp"
@@ -45,6 +54,10 @@ struct ServerStats {
   std::uint64_t dropped_samples = 0;    // over all clients
   std::uint64_t disconnected_slow = 0;  // clients dropped for not reading
   std::uint64_t bad_commands = 0;
+  // accept() failing for want of resources (EMFILE, ENFILE, ENOBUFS, ENOMEM): each failed call,
+  // and each pause of the listening socket it caused (see Server::accept_failed).
+  std::uint64_t accept_failures = 0;
+  std::uint64_t accept_pauses = 0;
 };
 
 class Server {
@@ -108,6 +121,9 @@ class Server {
   };
 
   void accept_clients();
+  // accept() failed with `error` (not EAGAIN): pause the listening socket and log the episode.
+  void accept_failed(int error);
+  void resume_accepting();  // the pause's timer fired
   void on_client_event(ClientId id, std::uint32_t events);
   // Returns false if the client was closed.
   bool read_from(Client& client);
@@ -142,6 +158,14 @@ class Server {
   ConnectHandler on_connect_;
   PeerPolicy policy_;
   UniqueFd listen_fd_;
+  TimerFd accept_retry_;  // made at construction: it must not need an fd when fds run out
+  struct AcceptTrouble {
+    std::chrono::steady_clock::time_point since;
+    std::chrono::steady_clock::time_point last_logged;
+    std::chrono::milliseconds backoff{0};
+    std::uint64_t failures = 0;
+  };
+  std::optional<AcceptTrouble> accept_trouble_;  // set during an episode
   bool owns_path_ = false;
   ClientId next_id_ = 1;
   std::unordered_map<ClientId, std::unique_ptr<Client>> clients_;

@@ -3,7 +3,9 @@
 // nobody freed before the end of the event) is checked from inside it.
 #include "daemon/server.hpp"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
@@ -14,10 +16,12 @@
 #include <cstring>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "accelcal/unique_fd.hpp"
 #include "common/temp_dir.hpp"
 #include "daemon/event_loop.hpp"
+#include "log_capture.hpp"
 #include "protocol/connection.hpp"
 
 namespace accelcal::daemon {
@@ -65,6 +69,13 @@ class ServerTest : public ::testing::Test {
       loop_.run_once(10);
     }
     return false;
+  }
+
+  // Turns the loop for `how_long` of wall time, whatever happens.
+  void pump_for(std::chrono::milliseconds how_long) {
+    const auto until = std::chrono::steady_clock::now() + how_long;
+    while (std::chrono::steady_clock::now() < until)
+      loop_.run_once(10);
   }
 
   static void send_all(int fd, const std::string& text) {
@@ -154,6 +165,76 @@ TEST_F(ServerTest, ClientThatDoesNotReadItsRepliesIsClosedForAFullQueue) {
   ASSERT_TRUE(pump_until(
       [&] { return (reply = reader.read_until<protocol::ErrorMessage>(20ms)).has_value(); }));
   EXPECT_EQ(reply->message.size(), big.size());
+}
+
+// Lowers this process' open-file limit so that no new fd can be made; restores it when gone.
+class NoFreeFds {
+ public:
+  explicit NoFreeFds(int any_fd) {
+    ::getrlimit(RLIMIT_NOFILE, &saved_);
+    const int lowest_free = ::fcntl(any_fd, F_DUPFD_CLOEXEC, 0);
+    ::close(lowest_free);
+    rlimit lowered = saved_;
+    lowered.rlim_cur = static_cast<rlim_t>(lowest_free);  // every fd below it is in use
+    ::setrlimit(RLIMIT_NOFILE, &lowered);
+  }
+  ~NoFreeFds() { ::setrlimit(RLIMIT_NOFILE, &saved_); }
+  NoFreeFds(const NoFreeFds&) = delete;
+  NoFreeFds& operator=(const NoFreeFds&) = delete;
+
+ private:
+  rlimit saved_{};
+};
+
+// Issue 15 item 3: accept() failing with EMFILE leaves the connection in the backlog and the
+// listening socket readable, so the loop called accept() again at once, for ever (95 % CPU and
+// 892,000 log lines in 5 s). It now pauses the listening socket with a growing back-off, logs
+// the episode once, serves its clients meanwhile and accepts the waiting ones once fds are free.
+TEST_F(ServerTest, AcceptOutOfFdsBacksOffLogsOnceAndServesTheWaitingClientsLater) {
+  test::LogCapture log;
+  handler_ = [&](ClientId id, const protocol::Command&) {
+    server().send(id, protocol::ErrorMessage{"served"});
+  };
+  auto connected = connect();
+  ASSERT_TRUE(pump_until([&] { return server().client_count() == 1; }));
+  ASSERT_TRUE(connected.read_until<protocol::Version>(1s));
+  std::vector<UniqueFd> waiting;
+  for (int i = 0; i < 3; ++i)
+    waiting.emplace_back(::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0));
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  std::strncpy(address.sun_path, config_.path.c_str(), sizeof address.sun_path - 1);
+  {
+    const NoFreeFds no_fds(connected.fd());
+    for (const UniqueFd& fd : waiting)  // connect() needs no new fd on this side
+      ASSERT_EQ(::connect(fd.get(), reinterpret_cast<const sockaddr*>(&address), sizeof address), 0)
+          << std::strerror(errno);
+    pump_for(1000ms);
+    // Back-off 50, 100, 200, 400 ms: about 5 calls in a second, not one per loop turn.
+    EXPECT_GE(server().stats().accept_failures, 1u);
+    EXPECT_LE(server().stats().accept_failures, 8u);
+    EXPECT_EQ(server().stats().accept_pauses, server().stats().accept_failures);
+    EXPECT_EQ(log.lines_with("cannot accept new clients"), 1) << log.text();
+    EXPECT_EQ(server().client_count(), 1);
+    // The connected client is served during the episode.
+    connected.send_line("?STATUS;\n");
+    std::optional<protocol::ErrorMessage> reply;
+    ASSERT_TRUE(pump_until(
+        [&] { return (reply = connected.read_until<protocol::ErrorMessage>(5ms)).has_value(); }));
+    EXPECT_EQ(reply->message, "served");
+  }
+  // Fds are free again: the waiting clients are accepted and greeted within the longest pause.
+  const auto until = std::chrono::steady_clock::now() + 5s;
+  while (server().client_count() < 4 && std::chrono::steady_clock::now() < until)
+    loop_.run_once(10);
+  EXPECT_EQ(server().client_count(), 4);
+  EXPECT_EQ(server().stats().accepted, 4u);
+  for (UniqueFd& fd : waiting) {
+    auto client = protocol::Connection::adopt(std::move(fd), "waiting client");
+    EXPECT_TRUE(client.read_until<protocol::Version>(1s));
+  }
+  EXPECT_EQ(log.lines_with("accepting clients again"), 1) << log.text();
+  EXPECT_EQ(log.lines_with("cannot accept"), 1) << log.text();
 }
 
 }  // namespace
