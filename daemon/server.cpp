@@ -70,6 +70,10 @@ constexpr std::chrono::milliseconds kAcceptFirstPause{50};
 constexpr std::chrono::milliseconds kAcceptMaxPause{2000};
 constexpr std::chrono::seconds kAcceptLogInterval{60};
 
+// How long a closing client (EOF received, or dropped for not reading) may take to read what it
+// was last sent before its socket is closed anyway.
+constexpr std::chrono::seconds kCloseLinger{10};
+
 // Errors of one pending connection (it is gone; the next one may be fine).
 bool is_per_connection_error(int error) {
   return error == ECONNABORTED || error == EPROTO || error == EPERM || error == EINTR;
@@ -105,6 +109,9 @@ Server::Server(EventLoop& loop, const SocketConfig& config, std::string release,
   loop_.add_fd(
       accept_retry_.fd(), EPOLLIN, [this](std::uint32_t) { resume_accepting(); },
       "accept retry timer");
+  loop_.add_fd(
+      linger_timer_.fd(), EPOLLIN, [this](std::uint32_t) { close_lingering(); },
+      "closing clients timer");
   end_of_event_ = loop_.add_end_of_event([this] { finish_event(); });
 }
 
@@ -116,6 +123,7 @@ Server::~Server() {
   }
   loop_.remove_fd(listen_fd_.get());
   loop_.remove_fd(accept_retry_.fd());
+  loop_.remove_fd(linger_timer_.fd());
   if (owns_path_)
     ::unlink(config_.path.c_str());
 }
@@ -237,6 +245,8 @@ void Server::on_client_event(ClientId id, std::uint32_t events) {
 void Server::finish_event() {
   ++event_serial_;
   flush_pending();
+  if (!closing_.empty())
+    close_flushed();
   reap();
 }
 
@@ -251,7 +261,9 @@ bool Server::read_from(Client& client) {
   for (int rounds = 0; rounds < 16; ++rounds) {  // bounded: a flooding client yields the loop
     const ssize_t n = ::recv(client.fd.get(), buffer.data(), buffer.size(), 0);
     if (n == 0) {
-      close_client(client.id, "disconnected");
+      // It sent all it will (perhaps shutdown(SHUT_WR)) but may still read: the replies to
+      // what it sent go out before the socket is closed.
+      close_after_flush(client, "disconnected");
       return false;
     }
     if (n < 0) {
@@ -452,14 +464,22 @@ void Server::publish_sample(const protocol::Sample& sample) {
   }
   for (const ClientId id : slow) {
     ++stats_.disconnected_slow;
-    close_client(id, "not reading (drop_limit reached)");
+    drop_slow_client(*clients_.at(id));
   }
 }
 
 void Server::enqueue(Client& client, Chunk chunk) {
-  if (!chunk.is_sample && client.queue.size() >= config_.queue_messages + kControlSlack) {
-    close_client(client.id, "not reading (queue full)");
-    return;
+  const std::size_t limit = config_.queue_messages + kControlSlack;
+  if (!chunk.is_sample && client.queue.size() >= limit) {
+    // A client that pipelines many commands fills its queue within one event; what its socket
+    // takes now is not a backlog, so the limit counts what is left after trying to write.
+    flush(client);
+    if (client.dead)
+      return;
+    if (client.queue.size() >= limit) {
+      close_client(client.id, "not reading (queue full)");
+      return;
+    }
   }
   client.queued_samples += chunk.is_sample ? 1 : 0;
   client.queue.push_back(std::move(chunk));
@@ -506,7 +526,8 @@ bool Server::account_write(Client& client, ssize_t result) {
 void Server::want_writable(Client& client, bool want) {
   if (want != client.writable_wanted) {
     client.writable_wanted = want;
-    loop_.modify_fd(client.fd.get(), EPOLLIN | EPOLLRDHUP | (want ? EPOLLOUT : 0u));
+    loop_.modify_fd(client.fd.get(),
+                    (client.closing ? 0u : EPOLLIN | EPOLLRDHUP) | (want ? EPOLLOUT : 0u));
   }
 }
 
@@ -528,6 +549,10 @@ bool Server::flush(Client& client) {
       break;  // full
   }
   want_writable(client, !client.queue.empty());
+  if (client.closing && client.queue.empty()) {
+    close_client(client.id, client.closing_why);
+    return false;
+  }
   return true;
 }
 
@@ -584,6 +609,87 @@ void Server::close_client(ClientId id, const char* why) {
     spdlog::debug("client {} {}", id, why);
   loop_.remove_fd(client.fd.get());
   client.fd.reset();
+}
+
+void Server::close_after_flush(Client& client, const char* why) {
+  if (client.dead || client.closing)
+    return;
+  if (client.queue.empty()) {
+    close_client(client.id, why);
+    return;
+  }
+  ring_watchers_ -= watches_ring(client) ? 1 : 0;
+  client.watch.enable = false;  // no more samples or broadcasts
+  client.closing = true;
+  client.closing_why = why;
+  client.close_by = std::chrono::steady_clock::now() + kCloseLinger;
+  loop_.modify_fd(client.fd.get(), client.writable_wanted ? EPOLLOUT : 0u);
+  if (closing_.empty())
+    linger_timer_.arm(kCloseLinger, std::chrono::nanoseconds(0));
+  closing_.push_back(client.id);
+}
+
+void Server::close_flushed() {
+  std::erase_if(closing_, [this](ClientId id) {
+    const auto it = clients_.find(id);
+    if (it == clients_.end() || it->second->dead)
+      return true;
+    if (!it->second->queue.empty())
+      return false;
+    close_client(id, it->second->closing_why);
+    return true;
+  });
+}
+
+void Server::close_lingering() {
+  linger_timer_.consume();
+  const auto now = std::chrono::steady_clock::now();
+  std::optional<std::chrono::steady_clock::time_point> next;
+  std::erase_if(closing_, [&](ClientId id) {
+    const auto it = clients_.find(id);
+    if (it == clients_.end() || it->second->dead)
+      return true;
+    Client& client = *it->second;
+    if (client.close_by <= now) {
+      spdlog::debug("client {}: its last {} messages were not read in {} s", id,
+                    client.queue.size(), kCloseLinger.count());
+      close_client(id, client.closing_why);
+      return true;
+    }
+    next = next ? std::min(*next, client.close_by) : client.close_by;
+    return false;
+  });
+  if (next)
+    linger_timer_.arm(std::max<std::chrono::nanoseconds>(*next - now, std::chrono::milliseconds(1)),
+                      std::chrono::nanoseconds(0));
+}
+
+void Server::drop_slow_client(Client& client) {
+  // Samples not yet begun are dropped (a partly written chunk must be finished, or the stream
+  // would be cut inside a line); the notice and the reason then come next.
+  std::deque<Chunk> kept;
+  bool first = true;
+  for (Chunk& chunk : client.queue) {
+    const bool begun = first && client.offset > 0;
+    first = false;
+    if (chunk.is_sample && !begun) {
+      ++client.dropped_since_notice;
+      ++client.dropped_total;
+      ++stats_.dropped_samples;
+      --client.queued_samples;
+      continue;
+    }
+    kept.push_back(std::move(chunk));
+  }
+  client.queue = std::move(kept);
+  enqueue(client, Chunk{std::make_shared<const std::string>(protocol::encode(
+                            protocol::Overflow{client.dropped_since_notice, client.dropped_total})),
+                        false});
+  client.dropped_since_notice = 0;
+  send_now(client, protocol::ErrorMessage{fmt::format(
+                       "disconnected: not reading ({} samples lost in a row, drop_limit)",
+                       client.dropped_in_a_row)});
+  close_after_flush(client, "not reading (drop_limit reached)");
 }
 
 }  // namespace accelcal::daemon

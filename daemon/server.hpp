@@ -117,6 +117,12 @@ class Server {
     std::uint64_t dropped_since_notice = 0;
     std::uint64_t dropped_in_a_row = 0;
     std::uint64_t dropped_total = 0;
+    // Reads nothing more and is sent nothing new: closed once its queue is written (or after
+    // kCloseLinger), so the replies to what it sent before an EOF, or the notice of why it is
+    // being dropped, reach it.
+    bool closing = false;
+    const char* closing_why = "";
+    std::chrono::steady_clock::time_point close_by;
     bool dead = false;  // closed; erased by reap() at the end of the event
   };
 
@@ -142,6 +148,13 @@ class Server {
   void finish_event();
   // Closes the socket at once; the Client is erased by reap() at the end of the event.
   void close_client(ClientId id, const char* why);
+  // Stops reading the client and sending it anything new; closes it once its queue is written.
+  void close_after_flush(Client& client, const char* why);
+  // Closes the closing clients whose queue is written (end of event) or whose time is up.
+  void close_flushed();
+  void close_lingering();  // linger_timer_ fired
+  // drop_limit reached: its unsent samples are dropped, it is told what it lost, then closed.
+  void drop_slow_client(Client& client);
   void reap();
   void send_now(Client& client, const protocol::Message& message);
   // ?WATCH={"shm":true}: the ring (made on first use), offered with its memfd.
@@ -166,6 +179,8 @@ class Server {
     std::uint64_t failures = 0;
   };
   std::optional<AcceptTrouble> accept_trouble_;  // set during an episode
+  TimerFd linger_timer_;                         // the next closing client's close_by
+  std::vector<ClientId> closing_;
   bool owns_path_ = false;
   ClientId next_id_ = 1;
   std::unordered_map<ClientId, std::unique_ptr<Client>> clients_;

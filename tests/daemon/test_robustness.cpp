@@ -50,10 +50,11 @@ TEST(DaemonRobustness, ClientThatStopsReadingIsDroppedAndOthersLoseNothing) {
   // the sensor itself: the FIFO overflows when the loop stalls for 64 ms of wall time here).
   EXPECT_EQ(overflows, 0u);
   EXPECT_LE(gaps, 2u);
-  // The stalled client was told what it lost, then disconnected: draining its socket ends in
-  // EOF.
+  // The stalled client was told what it lost and why it is dropped, then disconnected:
+  // draining its socket ends in EOF after an OVERFLOW of at least drop_limit samples.
   bool closed = false;
   std::uint64_t told = 0;
+  std::optional<std::string> why;
   try {
     for (int i = 0; i < 100000; ++i) {
       auto m = stalled.read(2s);
@@ -61,17 +62,21 @@ TEST(DaemonRobustness, ClientThatStopsReadingIsDroppedAndOthersLoseNothing) {
         break;
       if (auto* o = std::get_if<protocol::Overflow>(&*m))
         told += o->dropped;
+      if (auto* e = std::get_if<protocol::ErrorMessage>(&*m))
+        why = e->message;
     }
   } catch (const Error&) {
     closed = true;
   }
   EXPECT_TRUE(closed) << daemon.log();
+  EXPECT_GE(told, 300u) << "the OVERFLOW before the close counts every lost sample";
+  ASSERT_TRUE(why);
+  EXPECT_NE(why->find("not reading"), std::string::npos) << *why;
   EXPECT_NE(daemon.log().find("not reading"), std::string::npos);
   reader.send_line("?STATUS;\n");
   const auto status = wait_for<protocol::Status>(reader, 5s);
   ASSERT_TRUE(status);
   EXPECT_EQ(status->clients, 1);
-  (void)told;
 }
 
 TEST(DaemonRobustness, SlowReaderIsToldHowManySamplesItLost) {

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "accelcal/error.hpp"
 #include "accelcal/unique_fd.hpp"
 #include "common/temp_dir.hpp"
 #include "daemon/event_loop.hpp"
@@ -235,6 +236,75 @@ TEST_F(ServerTest, AcceptOutOfFdsBacksOffLogsOnceAndServesTheWaitingClientsLater
   }
   EXPECT_EQ(log.lines_with("accepting clients again"), 1) << log.text();
   EXPECT_EQ(log.lines_with("cannot accept"), 1) << log.text();
+}
+
+// Every message on `client` until the server closes it (EOF), at most `timeout` in all.
+std::vector<protocol::Message> read_to_eof(protocol::Connection& client,
+                                           std::chrono::milliseconds timeout, bool& eof) {
+  std::vector<protocol::Message> messages;
+  eof = false;
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  try {
+    while (std::chrono::steady_clock::now() < until) {
+      if (auto m = client.read(10ms))
+        messages.push_back(std::move(*m));
+    }
+  } catch (const Error&) {
+    eof = true;  // Connection reports the server's close as an error
+  }
+  return messages;
+}
+
+// Issue 15 item 7: `printf '?BAD;\n?WATCH=...;\n' | socat - UNIX:...` sends its lines and its
+// EOF in one read; the replies were queued, then dropped with the client when the EOF was seen.
+TEST_F(ServerTest, RepliesToLinesBeforeAnEofInTheSameReadAreWrittenBeforeTheClose) {
+  handler_ = [&](ClientId id, const protocol::Command&) {
+    server().send(id, protocol::ErrorMessage{"status reply"});
+  };
+  UniqueFd fd = connect_raw();
+  ASSERT_TRUE(pump_until([&] { return server().client_count() == 1; }));
+  send_all(fd.get(), "?BOGUS;\n?WATCH={\"enable\":true};\n?STATUS;\n");
+  ASSERT_EQ(::shutdown(fd.get(), SHUT_WR), 0);  // all it will send; it still reads
+  ASSERT_TRUE(pump_until([&] { return server().client_count() == 0; }));
+  auto client = protocol::Connection::adopt(std::move(fd), "half-closed client");
+  bool eof = false;
+  const auto messages = read_to_eof(client, 2s, eof);
+  EXPECT_TRUE(eof);
+  ASSERT_EQ(messages.size(), 4u);  // VERSION, the bad command's ERROR, WATCH, the reply
+  EXPECT_TRUE(std::holds_alternative<protocol::Version>(messages[0]));
+  const auto* bad = std::get_if<protocol::ErrorMessage>(&messages[1]);
+  ASSERT_TRUE(bad);
+  EXPECT_NE(bad->message.find("bad command"), std::string::npos) << bad->message;
+  const auto* watch = std::get_if<protocol::Watch>(&messages[2]);
+  ASSERT_TRUE(watch);
+  EXPECT_TRUE(watch->enable);
+  const auto* reply = std::get_if<protocol::ErrorMessage>(&messages[3]);
+  ASSERT_TRUE(reply);
+  EXPECT_EQ(reply->message, "status reply");
+  EXPECT_EQ(server().watcher_count(), 0);  // a closing client gets no samples
+}
+
+// Issue 15 item 7: the queue limit was counted before any write, so a client that pipelines
+// more commands than queue_messages + 256 in one read was dropped for "queue full" although it
+// reads everything (780 lines here; the limit is 8 + 256).
+TEST_F(ServerTest, ClientPipeliningManyBadLinesIsAnsweredAndNotDropped) {
+  auto client = connect();
+  ASSERT_TRUE(pump_until([&] { return server().client_count() == 1; }));
+  ASSERT_TRUE(client.read_until<protocol::Version>(1s));
+  constexpr int kLines = 780;
+  std::string pipelined;
+  for (int i = 0; i < kLines; ++i)
+    pipelined += "?NOSUCH;\n";
+  send_all(client.fd(), pipelined);
+  int errors = 0;
+  ASSERT_TRUE(pump_until([&] {
+    while (auto m = client.read(1ms))
+      errors += std::holds_alternative<protocol::ErrorMessage>(*m) ? 1 : 0;
+    return errors == kLines;
+  })) << errors
+      << " replies";
+  EXPECT_EQ(server().client_count(), 1);
+  EXPECT_EQ(server().stats().bad_commands, static_cast<std::uint64_t>(kLines));
 }
 
 }  // namespace
