@@ -204,7 +204,7 @@ std::string Daemon::store(const Calibration& cal) {
 void Daemon::on_sample(const sensor::RawSample& raw, std::int64_t t_mono_ns) {
   const Sample s = sensor::to_sample(raw);  // nominal g
   session_->push(s);
-  protocol::Sample out;
+  protocol::Sample& out = latest_sample_;
   out.seq = raw.seq;
   out.t_mono_ns = t_mono_ns;
   out.time_unix_s = static_cast<double>(t_mono_ns + realtime_minus_monotonic_ns()) * 1e-9;
@@ -217,8 +217,8 @@ void Daemon::on_sample(const sensor::RawSample& raw, std::int64_t t_mono_ns) {
   out.temp_c = s.temp_c;
   out.calibrated = calibration_.has_value();
   ++samples_;
+  have_sample_ = true;
   server_->publish_sample(out);
-  latest_sample_ = out;
 }
 
 void Daemon::on_sensor_health(SensorHealth health, const std::string& message) {
@@ -241,8 +241,8 @@ void Daemon::on_command(ClientId client, const protocol::Command& command) {
   const std::string source = fmt::format("socket client {}", client);
   switch (command.kind) {
     case CommandKind::kPoll:
-      if (latest_sample_)
-        server_->send(client, *latest_sample_);
+      if (have_sample_)
+        server_->send(client, latest_sample_);
       else
         server_->send(client, protocol::ErrorMessage{"no sample yet: the sensor is " +
                                                      std::string(to_string(sensor_->health()))});
@@ -288,8 +288,13 @@ protocol::Status Daemon::status() const {
   if (sensor_) {
     s.sensor_errors = sensor_->counters().bad_transfers;
     s.sensor_resets = sensor_->counters().resets;
+    for (const auto& [name, value] : sensor::named_counters(sensor_->counters()))
+      s.driver.emplace_back(name, value);
   }
   s.clients = server_ ? server_->client_count() : 0;
+  if (server_)
+    s.server = server_->named_counters();
+  s.server.emplace_back("internal_errors", loop_.callback_failures());
   if (calibration_) {
     s.predicted_error_mg = calibration_->quality.predicted_rms_error_mg;
     s.calibration_created_utc = calibration_->created_utc;

@@ -62,7 +62,9 @@ class Daemon {
   calib::Corrector corrector_;
   std::optional<std::string> last_message_;
   std::optional<std::string> calibration_note_;  // why the stored one is not in use
-  std::optional<protocol::Sample> latest_sample_;
+  // The latest sample, built in place by on_sample and published from here (?POLL answers it).
+  protocol::Sample latest_sample_;
+  bool have_sample_ = false;
   std::uint64_t samples_ = 0;
   std::unique_ptr<Server> server_;
   std::unique_ptr<Session> session_;

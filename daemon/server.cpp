@@ -134,6 +134,18 @@ void Server::update_limits(const SocketConfig& config) {
   config_.path = path;  // the socket is not moved by a reload
 }
 
+std::vector<std::pair<std::string, std::uint64_t>> Server::named_counters() const {
+  static_assert(sizeof(ServerStats) == 6 * sizeof(std::uint64_t),
+                "a counter was added to ServerStats: name it here and in docs/protocol.md");
+  return {{"accepted", stats_.accepted},
+          {"refused_full", stats_.refused_full},
+          {"dropped_samples", stats_.dropped_samples},
+          {"disconnected_slow", stats_.disconnected_slow},
+          {"bad_commands", stats_.bad_commands},
+          {"accept_failures", stats_.accept_failures},
+          {"write_calls", sender_.system_calls()}};
+}
+
 int Server::client_count() const {
   return static_cast<int>(clients_.size() - dead_.size());
 }
@@ -200,7 +212,6 @@ void Server::accept_clients() {
 
 void Server::accept_failed(int error) {
   ++stats_.accept_failures;
-  ++stats_.accept_pauses;
   const auto now = std::chrono::steady_clock::now();
   if (!accept_trouble_) {
     accept_trouble_ = AcceptTrouble{now, now, kAcceptFirstPause, 0};
@@ -449,13 +460,7 @@ void Server::publish_sample(const protocol::Sample& sample) {
       } else {
         std::string text;
         text.reserve(256);
-        if (client.watch.raw) {
-          protocol::append_sample(sample, text);
-        } else {
-          protocol::Sample without_raw = sample;
-          without_raw.raw_g.reset();
-          protocol::append_sample(without_raw, text);
-        }
+        protocol::append_sample(sample, text, client.watch.raw);
         *bytes = std::make_shared<const std::string>(std::move(text));
       }
     }

@@ -54,10 +54,9 @@ struct ServerStats {
   std::uint64_t dropped_samples = 0;    // over all clients
   std::uint64_t disconnected_slow = 0;  // clients dropped for not reading
   std::uint64_t bad_commands = 0;
-  // accept() failing for want of resources (EMFILE, ENFILE, ENOBUFS, ENOMEM): each failed call,
-  // and each pause of the listening socket it caused (see Server::accept_failed).
+  // accept() calls that failed for want of resources (EMFILE, ENFILE, ENOBUFS, ENOMEM); each
+  // paused the listening socket (see Server::accept_failed).
   std::uint64_t accept_failures = 0;
-  std::uint64_t accept_pauses = 0;
 };
 
 class Server {
@@ -90,6 +89,8 @@ class Server {
   int client_count() const;
   int watcher_count() const;
   const ServerStats& stats() const { return stats_; }
+  // Every ServerStats counter and the write system calls, by name (STATUS "server").
+  std::vector<std::pair<std::string, std::uint64_t>> named_counters() const;
   const SocketBatchSender& sender() const { return sender_; }
   void set_on_connect(ConnectHandler handler) { on_connect_ = std::move(handler); }
 

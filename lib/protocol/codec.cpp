@@ -31,6 +31,13 @@ json to_json(const Version& m) {
           {"proto_minor", m.proto_minor}};
 }
 
+json counters_object(const std::vector<std::pair<std::string, std::uint64_t>>& counters) {
+  json j = json::object();
+  for (const auto& [name, value] : counters)
+    j[name] = value;
+  return j;
+}
+
 json to_json(const Status& m) {
   json j{{"class", "STATUS"},
          {"state", m.state},
@@ -42,6 +49,10 @@ json to_json(const Status& m) {
          {"sensor_errors", m.sensor_errors},
          {"sensor_resets", m.sensor_resets},
          {"clients", m.clients}};
+  if (!m.driver.empty())
+    j["driver"] = counters_object(m.driver);
+  if (!m.server.empty())
+    j["server"] = counters_object(m.server);
   put_optional(j, "predicted_error_mg", m.predicted_error_mg);
   put_optional(j, "calibration_created", m.calibration_created_utc);
   put_optional(j, "calibration_note", m.calibration_note);
@@ -159,6 +170,21 @@ Sample sample_from(const json& j) {
   return s;
 }
 
+// {"name": integer, ...}: every value a non-negative integer.
+std::vector<std::pair<std::string, std::uint64_t>> counters_from(const json& j, const char* key) {
+  std::vector<std::pair<std::string, std::uint64_t>> counters;
+  const auto it = j.find(key);
+  if (it == j.end())
+    return counters;
+  if (!it->is_object())
+    throw Error(fmt::format("STATUS field '{}'", key),
+                fmt::format("wrong type ({}, expected an object)", it->type_name()));
+  const std::string cls = fmt::format("STATUS {}", key);
+  for (const auto& [name, value] : it->items())
+    counters.emplace_back(name, field<std::uint64_t>(*it, cls.c_str(), name.c_str()));
+  return counters;
+}
+
 Status status_from(const json& j) {
   Status s;
   s.state = field<std::string>(j, "STATUS", "state");
@@ -170,6 +196,8 @@ Status status_from(const json& j) {
   s.sensor_errors = field<std::uint64_t>(j, "STATUS", "sensor_errors");
   s.sensor_resets = field<std::uint64_t>(j, "STATUS", "sensor_resets");
   s.clients = field<int>(j, "STATUS", "clients");
+  s.driver = counters_from(j, "driver");
+  s.server = counters_from(j, "server");
   s.predicted_error_mg = optional_field<double>(j, "STATUS", "predicted_error_mg");
   s.calibration_created_utc = optional_field<std::string>(j, "STATUS", "calibration_created");
   s.calibration_note = optional_field<std::string>(j, "STATUS", "calibration_note");
@@ -196,7 +224,7 @@ CalProgress progress_from(const json& j) {
 
 }  // namespace
 
-void append_sample(const Sample& s, std::string& out) {
+void append_sample(const Sample& s, std::string& out, bool with_raw) {
   auto it = std::back_inserter(out);
   const auto mono_s = s.t_mono_ns / 1'000'000'000;
   const auto mono_frac = s.t_mono_ns % 1'000'000'000;
@@ -205,7 +233,7 @@ void append_sample(const Sample& s, std::string& out) {
                       R"("acc":[{:.6f},{:.6f},{:.6f}])",
                       s.seq, mono_s, mono_frac, s.time_unix_s, s.acc_mps2[0], s.acc_mps2[1],
                       s.acc_mps2[2]);
-  if (s.raw_g)
+  if (with_raw && s.raw_g)
     it = fmt::format_to(it, R"(,"raw":[{:.7f},{:.7f},{:.7f}])", (*s.raw_g)[0], (*s.raw_g)[1],
                         (*s.raw_g)[2]);
   if (s.temp_c && std::isfinite(*s.temp_c))

@@ -12,7 +12,8 @@ namespace accelcal::protocol {
 std::string encode(const Message& message);
 
 // SAMPLE is encoded for every sample: this appends to `out` without building a JSON tree.
-void append_sample(const Sample& sample, std::string& out);
+// `with_raw` false leaves "raw" out even when the sample has it (clients that did not ask).
+void append_sample(const Sample& sample, std::string& out, bool with_raw = true);
 
 // Parses one line (with or without its '\n'). Throws accelcal::Error naming the field or the
 // column for malformed JSON, an unknown class or a missing or mistyped field.

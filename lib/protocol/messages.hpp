@@ -8,7 +8,9 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <variant>
+#include <vector>
 
 namespace accelcal::protocol {
 
@@ -47,6 +49,10 @@ struct Status {
   std::uint64_t sensor_errors = 0;  // failed bus transfers since start
   std::uint64_t sensor_resets = 0;  // times the driver had to reconfigure the chip
   int clients = 0;
+  // Every counter of the sensor driver and of the socket server, by name (docs/protocol.md):
+  // {"fifo_overflows", 0}, ... Sent as the objects "driver" and "server".
+  std::vector<std::pair<std::string, std::uint64_t>> driver;
+  std::vector<std::pair<std::string, std::uint64_t>> server;
   std::optional<double> predicted_error_mg;  // of the stored calibration
   std::optional<std::string> calibration_created_utc;
   // Why there is no calibration in use although one was stored (bad file moved aside, ...).

@@ -13,6 +13,26 @@
 
 namespace accelcal::sensor {
 
+static_assert(sizeof(Mpu6050Counters) == kMpu6050CounterCount * sizeof(std::uint64_t),
+              "a counter was added to Mpu6050Counters: name it in named_counters()");
+
+std::array<NamedCounter, kMpu6050CounterCount> named_counters(const Mpu6050Counters& c) {
+  return {{{"samples", c.samples},
+           {"polls", c.polls},
+           {"bad_transfers", c.bad_transfers},
+           {"fifo_overflows", c.fifo_overflows},
+           {"fifo_resets", c.fifo_resets},
+           {"resets", c.resets},
+           {"register_mismatches", c.register_mismatches},
+           {"dropped_samples", c.dropped_samples},
+           {"data_timeouts", c.data_timeouts},
+           {"stuck_data", c.stuck_data},
+           {"wrong_who_am_i", c.wrong_who_am_i},
+           {"reset_bit_stuck", c.reset_bit_stuck},
+           {"configure_failures", c.configure_failures},
+           {"repeated_reads", c.repeated_reads}}};
+}
+
 namespace mr = mpu6050;
 
 const char* to_string(DriverState s) {

@@ -75,6 +75,15 @@ struct Mpu6050Counters {
   std::uint64_t repeated_reads = 0;      // register mode: the same data again, not a sample
 };
 
+// Every counter with its field name ("bad_transfers", ...), in declaration order: what the
+// daemon's STATUS reports as "driver" (docs/protocol.md), so none is left out.
+struct NamedCounter {
+  const char* name;
+  std::uint64_t value;
+};
+inline constexpr std::size_t kMpu6050CounterCount = 14;
+std::array<NamedCounter, kMpu6050CounterCount> named_counters(const Mpu6050Counters& c);
+
 // One row of the configuration table: after configuring, (value & (set | clear)) == set.
 struct RegisterSetting {
   std::uint8_t reg = 0;

@@ -5,7 +5,7 @@ add_executable(test_daemon daemon_process.cpp test_protocol_session.cpp test_cal
                test_robustness.cpp test_ring_watch.cpp test_python_client.cpp
                test_hostile_input.cpp)
 target_link_libraries(test_daemon PRIVATE accelcal::protocol accelcal::io accelcal::sim
-                      accelcal::calib accelcal_test_common accelcal_warnings GTest::gtest_main)
+                      accelcal::calib accelcal::sensor accelcal_test_common accelcal_warnings GTest::gtest_main)
 target_compile_definitions(test_daemon PRIVATE
   ACCELCALD_PATH="$<TARGET_FILE:accelcald>"
   ACCELCTL_PATH="$<TARGET_FILE:accelctl>"

@@ -15,6 +15,7 @@
 #include "common/run_program.hpp"
 #include "daemon_process.hpp"
 #include "protocol/codec.hpp"
+#include "sensor/mpu6050.hpp"
 
 namespace accelcal::test {
 namespace {
@@ -37,6 +38,50 @@ TEST(DaemonProtocol, GreetsWithVersionAndAnswersStatus) {
   EXPECT_EQ(status->sensor_kind, "sim");
   EXPECT_FALSE(status->calibrated);
   EXPECT_DOUBLE_EQ(status->rate_hz, 100.0);
+}
+
+std::optional<std::uint64_t> counter(const std::vector<std::pair<std::string, std::uint64_t>>& list,
+                                     const std::string& name) {
+  for (const auto& [n, v] : list)
+    if (n == name)
+      return v;
+  return std::nullopt;
+}
+
+// Issue 11 item 7: STATUS carried 2 of the driver's 14 counters. Every one is there by its
+// name, agrees with the fields derived from it, and is documented in docs/protocol.md; so are
+// the server's.
+TEST(DaemonProtocol, StatusCarriesEveryDriverAndServerCounterAsDocumented) {
+  TempDir dir;
+  DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  auto c = daemon.connect();
+  c.send_line("?WATCH={\"enable\":true};\n");
+  ASSERT_TRUE(wait_for<protocol::Sample>(c, 5s));
+  c.send_line("?NOSUCH;\n?STATUS;\n");
+  const auto status = wait_for<protocol::Status>(
+      c, 5s, [](const auto& s) { return counter(s.server, "bad_commands") == 1u; });
+  ASSERT_TRUE(status);
+  std::ifstream doc(std::string(ACCELCAL_SOURCE_DIR) + "/docs/protocol.md");
+  const std::string protocol_md((std::istreambuf_iterator<char>(doc)), {});
+  ASSERT_FALSE(protocol_md.empty());
+  const auto names = sensor::named_counters(sensor::Mpu6050Counters{});
+  EXPECT_EQ(status->driver.size(), names.size());
+  for (const auto& named : names) {
+    EXPECT_TRUE(counter(status->driver, named.name)) << named.name << " missing from STATUS";
+    EXPECT_NE(protocol_md.find(std::string("`") + named.name + "`"), std::string::npos)
+        << named.name << " undocumented";
+  }
+  EXPECT_EQ(counter(status->driver, "samples"), status->samples);
+  EXPECT_EQ(counter(status->driver, "bad_transfers"), status->sensor_errors);
+  EXPECT_EQ(counter(status->driver, "resets"), status->sensor_resets);
+  EXPECT_GE(counter(status->driver, "polls").value_or(0), 1u);
+  EXPECT_EQ(counter(status->server, "bad_commands"), 1u);
+  EXPECT_EQ(counter(status->server, "accepted"), 1u);
+  EXPECT_GE(counter(status->server, "write_calls").value_or(0), 1u);
+  EXPECT_EQ(counter(status->server, "internal_errors"), 0u);
+  for (const auto& [name, value] : status->server)
+    EXPECT_NE(protocol_md.find("`" + name + "`"), std::string::npos) << name << " undocumented";
 }
 
 TEST(DaemonProtocol, WatchStreamsUncalibratedSamplesNearOneG) {

@@ -214,7 +214,6 @@ TEST_F(ServerTest, AcceptOutOfFdsBacksOffLogsOnceAndServesTheWaitingClientsLater
     // Back-off 50, 100, 200, 400 ms: about 5 calls in a second, not one per loop turn.
     EXPECT_GE(server().stats().accept_failures, 1u);
     EXPECT_LE(server().stats().accept_failures, 8u);
-    EXPECT_EQ(server().stats().accept_pauses, server().stats().accept_failures);
     EXPECT_EQ(log.lines_with("cannot accept new clients"), 1) << log.text();
     EXPECT_EQ(server().client_count(), 1);
     // The connected client is served during the episode.

@@ -50,6 +50,46 @@ TEST(Codec, FieldsWithoutValueAreLeftOutNeverNull) {
   EXPECT_EQ(status.find("predicted_error_mg"), std::string::npos);
 }
 
+// The daemon encodes each sample with and without "raw" from the one struct (issue 11: it
+// copied the struct per sample to drop raw_g).
+TEST(Codec, SampleWithoutRawLeavesTheRawReadingOut) {
+  const Sample s = example_sample();
+  std::string plain;
+  append_sample(s, plain, /*with_raw=*/false);
+  EXPECT_EQ(plain.find("raw"), std::string::npos) << plain;
+  std::string with_raw;
+  append_sample(s, with_raw);
+  EXPECT_EQ(with_raw, encode(s));
+  const Sample back = std::get<Sample>(decode(plain));
+  EXPECT_FALSE(back.raw_g);
+  EXPECT_EQ(back.seq, s.seq);
+  EXPECT_NEAR(back.acc_mps2[1], s.acc_mps2[1], 1e-6);
+}
+
+// STATUS carries every driver and server counter by name (issue 11 item 7).
+TEST(Codec, StatusCountersRoundTripByName) {
+  Status s;
+  s.driver = {{"samples", 12}, {"fifo_overflows", 3}, {"repeated_reads", 0}};
+  s.server = {{"accept_failures", 7}};
+  const std::string line = encode(s);
+  EXPECT_NE(line.find(R"("driver":{)"), std::string::npos) << line;
+  const Status back = std::get<Status>(decode(line));
+  ASSERT_EQ(back.driver.size(), 3u);
+  const auto value = [](const auto& counters, const std::string& name) {
+    for (const auto& [n, v] : counters)
+      if (n == name)
+        return static_cast<std::int64_t>(v);
+    return std::int64_t{-1};
+  };
+  EXPECT_EQ(value(back.driver, "fifo_overflows"), 3);
+  EXPECT_EQ(value(back.driver, "samples"), 12);
+  EXPECT_EQ(value(back.server, "accept_failures"), 7);
+  EXPECT_THROW(decode(R"({"class":"STATUS","state":"streaming","sensor":"ok","sensor_kind":"sim",)"
+                      R"("calibrated":false,"rate_hz":100,"samples":1,"sensor_errors":0,)"
+                      R"("sensor_resets":1,"clients":1,"driver":{"polls":-1}})"),
+               Error);
+}
+
 TEST(Codec, EveryClassRoundTrips) {
   CalProgress p;
   p.event = "solution";
