@@ -336,12 +336,19 @@ void Session::conclude(const calib::SolveResult& result) {
   Calibration cal = result.calibration;
   cal.created_utc = io::utc_timestamp();
   cal.sensor = identity_;
-  nlohmann::json json = cal;
   const double predicted = cal.quality.predicted_rms_error_mg;
+  // A result with a non-finite parameter (a degenerate fit) cannot be written: it is refused
+  // with that reason, never thrown out of the session (the file writer refuses it too).
+  nlohmann::json json;
   std::string reason;
-  if (!result.accepted)
+  try {
+    json = cal;
+  } catch (const Error& e) {
+    reason = fmt::format("the result cannot be stored: {}", e.what());
+  }
+  if (reason.empty() && !result.accepted)
     reason = result.reason;
-  else if (!(predicted <= config_.max_predicted_error_mg))
+  else if (reason.empty() && !(predicted <= config_.max_predicted_error_mg))
     reason = fmt::format("predicted error {:.2f} mg exceeds max_predicted_error_mg {:.2f}",
                          predicted, config_.max_predicted_error_mg);
   if (reason.empty()) {

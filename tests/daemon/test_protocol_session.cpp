@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <string>
 
@@ -82,6 +83,48 @@ TEST(DaemonProtocol, StatusCarriesEveryDriverAndServerCounterAsDocumented) {
   EXPECT_EQ(counter(status->server, "internal_errors"), 0u);
   for (const auto& [name, value] : status->server)
     EXPECT_NE(protocol_md.find("`" + name + "`"), std::string::npos) << name << " undocumented";
+}
+
+// Issue 11 item 2: a FIFO batch is one event, and one event is one write call for all clients
+// (one io_uring_enter; without io_uring one sendmsg per client). The daemon once flushed per
+// sample: 3,007 write calls for 3,000 samples. At 1 kHz read 50 times a second (batches of 20)
+// the write calls now follow the polls, not the samples.
+TEST(DaemonProtocol, AFifoBatchOfTwentySamplesIsOneWriteCall) {
+  TempDir dir;
+  std::string config = fast_sim_config(dir.path());
+  config.replace(config.find("rate_hz = 100"), 13, "rate_hz = 1000\npoll_hz = 50");
+  config.replace(config.find("time_scale = 20"), 15, "time_scale = 1");
+  DaemonProcess daemon(dir.path(), config);
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  auto c = daemon.connect();
+  c.send_line("?WATCH={\"enable\":true};\n");
+  ASSERT_TRUE(wait_for<protocol::Sample>(c, 5s));
+  const auto snapshot = [&] {
+    c.send_line("?STATUS;\n");
+    return wait_for<protocol::Status>(c, 5s);
+  };
+  const auto before = snapshot();
+  ASSERT_TRUE(before);
+  std::uint64_t received = 0;
+  const auto until = std::chrono::steady_clock::now() + 1500ms;
+  while (std::chrono::steady_clock::now() < until) {
+    if (auto m = c.read(100ms); m && std::holds_alternative<protocol::Sample>(*m))
+      ++received;
+  }
+  const auto after = snapshot();
+  ASSERT_TRUE(after);
+  const std::uint64_t polls = *counter(after->driver, "polls") - *counter(before->driver, "polls");
+  const std::uint64_t writes =
+      *counter(after->server, "write_calls") - *counter(before->server, "write_calls");
+  const std::uint64_t samples = after->samples - before->samples;
+  std::printf("%llu samples in %llu polls: %llu write calls\n",
+              static_cast<unsigned long long>(samples), static_cast<unsigned long long>(polls),
+              static_cast<unsigned long long>(writes));
+  EXPECT_GE(samples, 15 * polls) << "not batches of about 20";
+  EXPECT_GE(received, samples / 2);
+  // One per poll, plus the reply to the second ?STATUS.
+  EXPECT_LE(writes, polls + 2);
+  EXPECT_GE(writes, polls / 2);
 }
 
 TEST(DaemonProtocol, WatchStreamsUncalibratedSamplesNearOneG) {
