@@ -13,6 +13,7 @@ add_library(accelcald_core STATIC
   sensor_input.cpp
   server.cpp
   session.cpp
+  session_clock.cpp
   sim_sensor.cpp
   socket_batch.cpp
   solver_worker.cpp

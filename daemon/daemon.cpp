@@ -68,8 +68,9 @@ Daemon::Daemon(Config config, DaemonOptions options)
       sensor_->simulated()->guidance(up, n);
   };
   hooks.store = [this](const Calibration& cal) { return store(cal); };
-  session_ =
-      std::make_unique<Session>(loop_, config_.calibration, config_.gravity(), std::move(hooks));
+  solver_ = std::make_unique<SolverWorker>(loop_);
+  session_ = std::make_unique<Session>(config_.calibration, config_.gravity(), std::move(hooks),
+                                       session_clock_, *solver_);
 
   load_stored_calibration();
 
@@ -109,6 +110,7 @@ Daemon::~Daemon() {
   sensor_.reset();
   server_.reset();
   session_.reset();
+  solver_.reset();
   loop_.remove_fd(signals_.fd());
   if (loop_.watches(watchdog_timer_.fd()))
     loop_.remove_fd(watchdog_timer_.fd());

@@ -17,6 +17,8 @@
 #include "daemon/sensor_input.hpp"
 #include "daemon/server.hpp"
 #include "daemon/session.hpp"
+#include "daemon/session_clock.hpp"
+#include "daemon/solver_worker.hpp"
 #include "io/calibration_store.hpp"
 #include "protocol/messages.hpp"
 
@@ -67,6 +69,8 @@ class Daemon {
   bool have_sample_ = false;
   std::uint64_t samples_ = 0;
   std::unique_ptr<Server> server_;
+  LoopClock session_clock_{loop_};
+  std::unique_ptr<SolverWorker> solver_;  // outlives session_
   std::unique_ptr<Session> session_;
   std::unique_ptr<SensorInput> sensor_;
   std::unique_ptr<GpioLink> gpio_;

@@ -82,28 +82,22 @@ std::string describe_direction(const Eigen::Vector3d& up) {
   return fmt::format("{} up (x {:+.2f} y {:+.2f} z {:+.2f})", axes, u.x(), u.y(), u.z());
 }
 
-Session::Session(EventLoop& loop, const CalibrationConfig& config, double gravity_mps2,
-                 SessionHooks hooks)
-    : loop_(loop),
-      config_(config),
-      gravity_mps2_(gravity_mps2),
-      hooks_(std::move(hooks)),
-      worker_(loop, [this](SolveOutcome outcome) { on_solved(std::move(outcome)); }) {
-  loop_.add_fd(timeout_timer_.fd(), EPOLLIN, [this](std::uint32_t) {
-    timeout_timer_.consume();
+Session::Session(const CalibrationConfig& config, double gravity_mps2, SessionHooks hooks,
+                 SessionClock& clock, SessionSolver& solver)
+    : config_(config), gravity_mps2_(gravity_mps2), hooks_(std::move(hooks)), worker_(solver) {
+  worker_.set_result_handler([this](SolveOutcome outcome) { on_solved(std::move(outcome)); });
+  timeout_timer_ = clock.make_timer("session timeout", [this] {
     if (state_ == SessionState::kCalibrating)
       finish("timer", fmt::format("timeout after {:.0f} s", config_.timeout_s));
   });
-  loop_.add_fd(indicator_timer_.fd(), EPOLLIN, [this](std::uint32_t) {
-    indicator_timer_.consume();
+  indicator_timer_ = clock.make_timer("indicator timer", [this] {
     transient_.reset();
     update_indicator();
   });
 }
 
 Session::~Session() {
-  loop_.remove_fd(timeout_timer_.fd());
-  loop_.remove_fd(indicator_timer_.fd());
+  worker_.set_result_handler({});
 }
 
 void Session::configure(const CalibrationConfig& config, double gravity_mps2) {
@@ -175,8 +169,7 @@ ControlOutcome Session::start(std::string_view /*source*/) {
   last_hold_fraction_ = -1.0;
   was_still_ = false;
   transient_.reset();
-  timeout_timer_.arm(std::chrono::nanoseconds(static_cast<std::int64_t>(config_.timeout_s * 1e9)),
-                     std::chrono::nanoseconds(0));
+  timeout_timer_->arm(std::chrono::nanoseconds(static_cast<std::int64_t>(config_.timeout_s * 1e9)));
   set_state(SessionState::kCalibrating);
   if (hooks_.started)
     hooks_.started();
@@ -301,7 +294,7 @@ ControlOutcome Session::finish(std::string_view source, const std::string& why) 
     set_->add(*segment);
     solve_set_->add(*segment);
   }
-  timeout_timer_.disarm();
+  timeout_timer_->disarm();
   const std::size_t have = set_->accepted_count();
   spdlog::info("{}: {}", source, why);
   if (have < static_cast<std::size_t>(config_.min_orientations)) {
@@ -327,7 +320,7 @@ ControlOutcome Session::cancel(std::string_view /*source*/, const std::string& w
     return {false, false, "refused: no calibration is running"};
   worker_.discard();
   wanted_job_ = 0;
-  timeout_timer_.disarm();
+  timeout_timer_->disarm();
   end(protocol::CalResult{false, why + "; the stored calibration is kept", nullptr}, false);
   return {true, false, "calibration cancelled; the stored calibration is kept"};
 }
@@ -369,7 +362,7 @@ void Session::end(protocol::CalResult result, bool success) {
   detector_.reset();
   set_state(SessionState::kStreaming);
   transient_ = success ? Indicator::kSuccess : Indicator::kFailure;
-  indicator_timer_.arm(kTransientIndication, std::chrono::nanoseconds(0));
+  indicator_timer_->arm(kTransientIndication);
   update_indicator();
   last_progress_.reset();
   if (hooks_.ended)

@@ -5,11 +5,16 @@
 // ends on finish, when the predicted error reaches the target, at max_orientations, or on
 // timeout; cancel keeps the stored calibration. The final result is stored only if it passes
 // the solver's quality gate and the configured limits.
+//
+// It knows time only through a SessionClock and solves only through a SessionSolver, so the
+// daemon runs it on the event loop (LoopClock, SolverWorker) and tests/daemon/test_session.cpp
+// runs every state and command synchronously (a hand-advanced clock, a hand-completed solver).
 #pragma once
 
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -19,10 +24,9 @@
 #include "calib/orientation_set.hpp"
 #include "calib/static_detector.hpp"
 #include "daemon/config.hpp"
-#include "daemon/event_loop.hpp"
-#include "daemon/loop_sources.hpp"
+#include "daemon/session_clock.hpp"
 #include "daemon/session_control.hpp"
-#include "daemon/solver_worker.hpp"
+#include "daemon/session_solver.hpp"
 #include "protocol/messages.hpp"
 
 namespace accelcal::daemon {
@@ -41,8 +45,9 @@ struct SessionHooks {
 
 class Session final : public SessionControl {
  public:
-  Session(EventLoop& loop, const CalibrationConfig& config, double gravity_mps2,
-          SessionHooks hooks);
+  // `clock` and `solver` outlive the session.
+  Session(const CalibrationConfig& config, double gravity_mps2, SessionHooks hooks,
+          SessionClock& clock, SessionSolver& solver);
   ~Session() override;
 
   // SIGHUP: takes effect at the next session.
@@ -78,13 +83,12 @@ class Session final : public SessionControl {
   void notice(std::string_view source, const std::string& message);
   calib::SolverOptions solver_options() const;
 
-  EventLoop& loop_;
   CalibrationConfig config_;
   double gravity_mps2_;
   SessionHooks hooks_;
-  SolverWorker worker_;
-  TimerFd timeout_timer_;
-  TimerFd indicator_timer_;  // ends the brief success / failure indication
+  SessionSolver& worker_;
+  std::unique_ptr<SessionTimer> timeout_timer_;
+  std::unique_ptr<SessionTimer> indicator_timer_;  // ends the brief success / failure indication
 
   SessionState state_ = SessionState::kStreaming;
   bool calibrated_ = false;

@@ -5,12 +5,14 @@
 
 namespace accelcal::daemon {
 
-SolverWorker::SolverWorker(EventLoop& loop, ResultHandler on_result)
-    : loop_(loop), on_result_(std::move(on_result)) {
-  loop_.add_fd(wake_.fd(), EPOLLIN, [this](std::uint32_t) {
-    wake_.consume();
-    collect();
-  });
+SolverWorker::SolverWorker(EventLoop& loop) : loop_(loop) {
+  loop_.add_fd(
+      wake_.fd(), EPOLLIN,
+      [this](std::uint32_t) {
+        wake_.consume();
+        collect();
+      },
+      "solver results");
   thread_ = std::thread([this] { run(); });
 }
 
@@ -91,8 +93,10 @@ void SolverWorker::collect() {
     std::lock_guard lock(mutex_);
     ready.swap(done_);
   }
-  for (auto& outcome : ready)
-    on_result_(std::move(outcome));
+  for (auto& outcome : ready) {
+    if (on_result_)
+      on_result_(std::move(outcome));
+  }
 }
 
 }  // namespace accelcal::daemon

@@ -13,42 +13,24 @@
 #include <thread>
 #include <vector>
 
-#include "accelcal/orientation.hpp"
-#include "calib/solver.hpp"
 #include "daemon/event_loop.hpp"
 #include "daemon/loop_sources.hpp"
+#include "daemon/session_solver.hpp"
 
 namespace accelcal::daemon {
 
-struct SolveJob {
-  std::uint64_t id = 0;
-  bool final = false;  // the session's last solve (its result may be stored)
-  std::vector<Orientation> orientations;
-  calib::SolverOptions options;
-};
-
-struct SolveOutcome {
-  std::uint64_t id = 0;
-  bool final = false;
-  std::size_t orientations = 0;
-  std::optional<calib::SolveResult> result;  // nullopt when solve threw
-  std::string error;                         // why it threw
-  double seconds = 0.0;                      // wall time of the solve
-};
-
-class SolverWorker {
+class SolverWorker final : public SessionSolver {
  public:
-  using ResultHandler = std::function<void(SolveOutcome)>;
-  SolverWorker(EventLoop& loop, ResultHandler on_result);
-  ~SolverWorker();  // stops after the running job; joins
+  explicit SolverWorker(EventLoop& loop);
+  ~SolverWorker() override;  // stops after the running job; joins
   SolverWorker(const SolverWorker&) = delete;
   SolverWorker& operator=(const SolverWorker&) = delete;
 
-  // Queues a job. A queued job not yet started is replaced (only the newest data matters).
-  void submit(SolveJob job);
-  // Forgets the queued job and ignores the result of the running one (session cancelled).
-  void discard();
-  bool busy() const;  // a job is queued or running
+  // SessionSolver
+  void set_result_handler(ResultHandler handler) override { on_result_ = std::move(handler); }
+  void submit(SolveJob job) override;
+  void discard() override;
+  bool busy() const override;
 
  private:
   void run();

@@ -16,7 +16,8 @@ gtest_discover_tests(test_daemon PROPERTIES LABELS integration TIMEOUT 120
                      DISCOVERY_TIMEOUT 30)
 
 # Unit tests of daemon pieces on real fds (no daemon process).
-add_executable(test_daemon_units test_socket_batch.cpp test_timer_grid.cpp test_server.cpp)
+add_executable(test_daemon_units test_socket_batch.cpp test_timer_grid.cpp test_server.cpp
+               test_session.cpp)
 target_link_libraries(test_daemon_units PRIVATE accelcald_core accelcal_test_common
                       accelcal_warnings GTest::gtest_main)
 gtest_discover_tests(test_daemon_units PROPERTIES LABELS unit TIMEOUT 60)

@@ -1,0 +1,322 @@
+// The calibration session's whole state machine, synchronously: a clock the test advances, a
+// solver the test completes (with the real calib::solve, or a result it spoils on purpose), the
+// samples of the simulated operator and sensor (lib/sim). No loop, no thread, no sleeping.
+#include "daemon/session.hpp"
+
+#include <gtest/gtest.h>
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sim/simulated_accelerometer.hpp"
+
+namespace accelcal::daemon {
+namespace {
+
+using namespace std::chrono_literals;
+
+class ManualClock final : public SessionClock {
+ public:
+  std::unique_ptr<SessionTimer> make_timer(std::string, std::function<void()> on_fire) override {
+    auto timer = std::make_unique<Timer>(*this, std::move(on_fire));
+    timers_.push_back(timer.get());
+    return timer;
+  }
+
+  // Moves time on by `d`, firing every timer that falls due, in order.
+  void advance(std::chrono::nanoseconds d) {
+    const std::chrono::nanoseconds until = now_ + d;
+    for (;;) {
+      Timer* next = nullptr;
+      for (Timer* t : timers_) {
+        if (t->due && *t->due <= until && (!next || *t->due < *next->due))
+          next = t;
+      }
+      if (!next)
+        break;
+      now_ = *next->due;
+      next->due.reset();
+      next->fire();
+    }
+    now_ = until;
+  }
+
+ private:
+  struct Timer final : SessionTimer {
+    Timer(ManualClock& c, std::function<void()> f) : clock(c), fire(std::move(f)) {}
+    ~Timer() override { std::erase(clock.timers_, this); }
+    void arm(std::chrono::nanoseconds after) override { due = clock.now_ + after; }
+    void disarm() override { due.reset(); }
+    ManualClock& clock;
+    std::function<void()> fire;
+    std::optional<std::chrono::nanoseconds> due;
+  };
+  std::chrono::nanoseconds now_{0};
+  std::vector<Timer*> timers_;
+};
+
+// Holds the newest job until the test completes it (the real worker, too, replaces a queued job).
+class ManualSolver final : public SessionSolver {
+ public:
+  void set_result_handler(ResultHandler handler) override { handler_ = std::move(handler); }
+  void submit(SolveJob job) override {
+    job_ = std::move(job);
+    ++submitted;
+  }
+  void discard() override { job_.reset(); }
+  bool busy() const override { return job_.has_value(); }
+
+  const std::optional<SolveJob>& job() const { return job_; }
+  // Solves the held job with calib::solve; `spoil` may change the outcome before it is handed
+  // to the session. False if no job was held.
+  bool complete(const std::function<void(SolveOutcome&)>& spoil = {}) {
+    if (!job_)
+      return false;
+    SolveJob job = std::move(*job_);
+    job_.reset();
+    deliver(job, spoil);
+    return true;
+  }
+  // Hands the session the outcome of `job` (e.g. one it discarded: the running job's result
+  // still comes back from the real worker).
+  void deliver(const SolveJob& job, const std::function<void(SolveOutcome&)>& spoil = {}) {
+    SolveOutcome outcome;
+    outcome.id = job.id;
+    outcome.final = job.final;
+    outcome.orientations = job.orientations.size();
+    outcome.result = calib::solve(job.orientations, job.options);
+    if (spoil)
+      spoil(outcome);
+    handler_(std::move(outcome));
+  }
+  int submitted = 0;
+
+ private:
+  ResultHandler handler_;
+  std::optional<SolveJob> job_;
+};
+
+// Sixteen random poses, 3 s still each, laid on a table.
+sim::OperatorScript sixteen_poses() {
+  sim::OperatorScript script;
+  script.poses = sim::random_poses(16, 5, 3.0, 1.0);
+  return script;
+}
+
+// A session with its clock, solver and hooks recorded, and the simulated sensor to hold.
+struct SessionRig {
+  SessionRig() {
+    config_.min_orientations = 3;
+    config_.target_error_mg = 0.0;  // ends on finish, cancel or timeout only
+    config_.timeout_s = 600.0;
+    SessionHooks hooks;
+    hooks.progress = [this](const protocol::CalProgress& p) { progress_.push_back(p); };
+    hooks.result = [this](const protocol::CalResult& r) { results_.push_back(r); };
+    hooks.state_changed = [this](SessionState s) { states_.push_back(s); };
+    hooks.store = [this](const Calibration& c) {
+      stored_.push_back(c);
+      return store_error_;
+    };
+    session_.emplace(config_, 9.80665, std::move(hooks), clock_, solver_);
+    session_->add_indicator_listener([this](Indicator i) { indicators_.push_back(i); });
+  }
+
+  // Feeds the simulated sensor until the session has `n` distinct orientations (at most 200 s
+  // of samples).
+  void hold_orientations(std::size_t n) {
+    for (int i = 0; i < 20000 && session_->orientations() < n; ++i)
+      session_->push(acc_.next());
+    ASSERT_EQ(session_->orientations(), n);
+  }
+  // A session in `state`: calibrating with 4 orientations, or solving them (final job held).
+  void enter(SessionState state) {
+    if (state == SessionState::kStreaming)
+      return;
+    ASSERT_TRUE(session_->request(ControlAction::kStart, "test").accepted);
+    hold_orientations(4);
+    if (state == SessionState::kSolving) {
+      ASSERT_TRUE(session_->request(ControlAction::kFinish, "test").accepted);
+    }
+    ASSERT_EQ(session_->state(), state);
+  }
+  std::vector<std::string> notices() const {
+    std::vector<std::string> n;
+    for (const auto& p : progress_)
+      if (p.event == "notice")
+        n.push_back(p.message.value_or(""));
+    return n;
+  }
+
+  CalibrationConfig config_;  // before session_: it is built from it
+  ManualClock clock_;
+  ManualSolver solver_;
+  sim::SimulatedAccelerometer acc_{sim::Operator(sixteen_poses()),
+                                   sim::SensorModel(sim::random_mpu6050_error(5))};
+  std::optional<Session> session_;
+  std::vector<protocol::CalProgress> progress_;
+  std::vector<protocol::CalResult> results_;
+  std::vector<SessionState> states_;
+  std::vector<Calibration> stored_;
+  std::vector<Indicator> indicators_;
+  std::string store_error_;
+};
+
+struct Expected {
+  SessionState before;
+  ControlAction action;
+  bool accepted;
+  SessionState after;
+  int results;  // CAL_RESULTs it causes
+};
+
+// Every state x every command (socket ?CALIBRATE ?FINISH ?CANCEL; the button's short press is
+// kToggle and its long press kCancel).
+TEST(Session, EveryStateAndEveryCommand) {
+  using S = SessionState;
+  using A = ControlAction;
+  const std::vector<Expected> table = {
+      {S::kStreaming, A::kStart, true, S::kCalibrating, 0},
+      {S::kStreaming, A::kFinish, false, S::kStreaming, 0},
+      {S::kStreaming, A::kCancel, false, S::kStreaming, 0},
+      {S::kStreaming, A::kToggle, true, S::kCalibrating, 0},
+      {S::kCalibrating, A::kStart, false, S::kCalibrating, 0},
+      {S::kCalibrating, A::kFinish, true, S::kSolving, 0},
+      {S::kCalibrating, A::kCancel, true, S::kStreaming, 1},
+      {S::kCalibrating, A::kToggle, true, S::kSolving, 0},
+      {S::kSolving, A::kStart, false, S::kSolving, 0},
+      {S::kSolving, A::kFinish, false, S::kSolving, 0},
+      {S::kSolving, A::kCancel, true, S::kStreaming, 1},
+      {S::kSolving, A::kToggle, false, S::kSolving, 0},
+  };
+  for (const Expected& e : table) {
+    SCOPED_TRACE(std::string(to_string(e.before)) + " x " + to_string(e.action));
+    SessionRig fresh;
+    fresh.enter(e.before);
+    const std::size_t results_before = fresh.results_.size();
+    const std::size_t notices_before = fresh.notices().size();
+    const ControlOutcome outcome = fresh.session_->request(e.action, "button");
+    EXPECT_EQ(outcome.accepted, e.accepted) << outcome.message;
+    EXPECT_FALSE(outcome.message.empty());
+    EXPECT_EQ(fresh.session_->state(), e.after);
+    EXPECT_EQ(fresh.results_.size() - results_before, static_cast<std::size_t>(e.results));
+    // Every request is reported, refused or not, naming its source.
+    ASSERT_EQ(fresh.notices().size(), notices_before + 1);
+    EXPECT_EQ(fresh.notices().back(), "button: " + outcome.message);
+    if (e.results == 1) {
+      EXPECT_FALSE(fresh.results_.back().accepted);
+      EXPECT_TRUE(fresh.stored_.empty()) << "a cancel stores nothing";
+    }
+    // A solve discarded by a cancel never comes back as a result.
+    if (e.before == S::kSolving && e.action == A::kCancel) {
+      EXPECT_FALSE(fresh.solver_.complete());
+    }
+  }
+}
+
+TEST(Session, AWholeSessionStoresAResultCloseToTheTruth) {
+  SessionRig r;
+  ASSERT_TRUE(r.session_->request(ControlAction::kStart, "test").accepted);
+  for (std::size_t n = 1; n <= 12; ++n) {
+    r.hold_orientations(n);
+    r.solver_.complete();  // the running result after each new orientation, from 3 on
+  }
+  const auto solutions = std::count_if(r.progress_.begin(), r.progress_.end(),
+                                       [](const auto& p) { return p.event == "solution"; });
+  EXPECT_GE(solutions, 10);  // after orientations 3..12 (and any hold that revisits one)
+  ASSERT_TRUE(r.session_->request(ControlAction::kFinish, "test").accepted);
+  if (r.session_->state() == SessionState::kSolving) {
+    ASSERT_TRUE(r.solver_.complete());
+  }
+  EXPECT_EQ(r.session_->state(), SessionState::kStreaming);
+  ASSERT_EQ(r.results_.size(), 1u);
+  ASSERT_TRUE(r.results_[0].accepted) << r.results_[0].reason;
+  ASSERT_EQ(r.stored_.size(), 1u);
+  // The stored correction brings the truth's own readings of gravity to 1 g within 8 mg (the
+  // sensor's temperature drifts during the session).
+  const Calibration& truth = r.acc_.truth();
+  for (const Eigen::Vector3d& up :
+       {Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0.6, -0.8, 0)}) {
+    const Eigen::Vector3d g = 9.80665 * up;
+    const Eigen::Vector3d reading = truth.matrix.inverse() * g + truth.bias;
+    EXPECT_NEAR((r.stored_[0].apply(reading) - g).norm() / 9.80665 * 1000.0, 0.0, 8.0);
+  }
+  EXPECT_EQ(r.indicators_.back(), Indicator::kSuccess);
+  r.clock_.advance(3s);
+  EXPECT_EQ(r.indicators_.back(), Indicator::kStreamingUncalibrated);  // no set_calibrated here
+}
+
+// Issue 11 item 2: a final result with a non-finite parameter threw out of conclude() (the JSON
+// of the calibration refuses NaN) and so out of the event loop's callback.
+TEST(Session, ANonFiniteResultIsRefusedWithAReasonNotThrown) {
+  SessionRig r;
+  r.enter(SessionState::kSolving);
+  ASSERT_NO_THROW(r.solver_.complete([](SolveOutcome& o) {
+    o.result->accepted = true;
+    o.result->calibration.matrix(1, 1) = std::numeric_limits<double>::quiet_NaN();
+  }));
+  EXPECT_EQ(r.session_->state(), SessionState::kStreaming);
+  ASSERT_EQ(r.results_.size(), 1u);
+  EXPECT_FALSE(r.results_[0].accepted);
+  EXPECT_NE(r.results_[0].reason.find("cannot be stored"), std::string::npos)
+      << r.results_[0].reason;
+  EXPECT_NE(r.results_[0].reason.find("not finite"), std::string::npos) << r.results_[0].reason;
+  EXPECT_TRUE(r.stored_.empty());
+  EXPECT_EQ(r.indicators_.back(), Indicator::kFailure);
+}
+
+TEST(Session, TheTimeoutFinishesTheSessionOnTheClock) {
+  SessionRig r;
+  r.config_.timeout_s = 60.0;
+  r.session_->configure(r.config_, 9.80665);
+  ASSERT_TRUE(r.session_->request(ControlAction::kStart, "test").accepted);
+  r.clock_.advance(59s);
+  EXPECT_EQ(r.session_->state(), SessionState::kCalibrating);
+  r.clock_.advance(2s);
+  EXPECT_EQ(r.session_->state(), SessionState::kStreaming);  // no orientation: nothing to solve
+  ASSERT_EQ(r.results_.size(), 1u);
+  EXPECT_FALSE(r.results_[0].accepted);
+  EXPECT_NE(r.results_[0].reason.find("timeout after 60 s"), std::string::npos)
+      << r.results_[0].reason;
+  EXPECT_NE(r.results_[0].reason.find("only 0 distinct"), std::string::npos)
+      << r.results_[0].reason;
+  EXPECT_EQ(r.indicators_.back(), Indicator::kFailure);
+  r.clock_.advance(3s);  // the failure is shown for a moment, then the streaming pattern
+  EXPECT_EQ(r.indicators_.back(), Indicator::kStreamingUncalibrated);
+}
+
+TEST(Session, AStaleResultAfterACancelIsIgnored) {
+  SessionRig r;
+  r.enter(SessionState::kSolving);
+  const SolveJob running = *r.solver_.job();
+  ASSERT_TRUE(r.session_->request(ControlAction::kCancel, "test").accepted);
+  ASSERT_EQ(r.results_.size(), 1u);
+  r.solver_.deliver(running);  // the worker was already solving it
+  EXPECT_EQ(r.results_.size(), 1u);
+  EXPECT_TRUE(r.stored_.empty());
+  EXPECT_EQ(r.session_->state(), SessionState::kStreaming);
+  // A new session starts cleanly after it.
+  ASSERT_TRUE(r.session_->request(ControlAction::kStart, "test").accepted);
+  EXPECT_EQ(r.session_->orientations(), 0u);
+}
+
+TEST(Session, AStoreThatFailsKeepsTheStoredCalibrationAndSaysWhy) {
+  SessionRig r;
+  r.store_error_ = "disk full";
+  r.enter(SessionState::kSolving);
+  ASSERT_TRUE(r.solver_.complete([](SolveOutcome& o) {
+    o.result->accepted = true;
+    o.result->calibration.quality.predicted_rms_error_mg = 1.0;
+  }));
+  ASSERT_EQ(r.results_.size(), 1u);
+  EXPECT_FALSE(r.results_[0].accepted);
+  EXPECT_NE(r.results_[0].reason.find("disk full"), std::string::npos) << r.results_[0].reason;
+}
+
+}  // namespace
+}  // namespace accelcal::daemon
