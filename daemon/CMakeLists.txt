@@ -1,6 +1,10 @@
 # accelcald: the daemon. Its own code is built as a library (accelcald_core) so the tests and
 # benchmarks can link the pieces; main.cpp is the program. daemon/gpio (the button, LED and
-# data-ready line over libgpiod) comes first: the core links it.
+# data-ready line over libgpiod) comes first: the core links it. accelcald_control is the
+# session's control vocabulary (session_control.hpp), shared by the core and the GPIO probe.
+add_library(accelcald_control STATIC session_control.cpp)
+target_include_directories(accelcald_control PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(accelcald_control PRIVATE accelcal_warnings)
 add_subdirectory(gpio)
 
 add_library(accelcald_core STATIC
@@ -23,7 +27,7 @@ target_compile_definitions(accelcald_core PUBLIC ACCELCAL_VERSION="${PROJECT_VER
 # accelcal::sensor_sim: the simulated sensor ([sensor] simulate = true) is a feature of the
 # daemon itself (trying it without hardware, the demo, every integration test), not a test hook.
 target_link_libraries(accelcald_core
-  PUBLIC accelcal::protocol accelcal::core accelcal::calib accelcal::sensor accelcal::sensor_sim
+  PUBLIC accelcald_control accelcal::protocol accelcal::core accelcal::calib accelcal::sensor accelcal::sensor_sim
          accelcal::io accelcal::gpio PkgConfig::TOMLPP PkgConfig::SYSTEMD spdlog::spdlog fmt::fmt
   PRIVATE accelcal_warnings)
 if(ACCELCAL_WITH_IO_URING)

@@ -6,26 +6,14 @@
 #include <optional>
 
 #include "accelcal/error.hpp"
-#include "daemon/gpio/button_router.hpp"
 #include "daemon/gpio/data_ready.hpp"
 #include "daemon/gpio/gpio_config.hpp"
 #include "daemon/gpio/gpio_controls.hpp"
+#include "daemon/gpio/press_classifier.hpp"
 
 namespace accelcal::daemon {
 
 namespace {
-
-gpio::SessionState to_gpio(SessionState s) {
-  switch (s) {
-    case SessionState::kStreaming:
-      return gpio::SessionState::streaming;
-    case SessionState::kCalibrating:
-      return gpio::SessionState::calibrating;
-    case SessionState::kSolving:
-      return gpio::SessionState::solving;
-  }
-  return gpio::SessionState::streaming;
-}
 
 gpio::LedPattern to_pattern(Indicator i) {
   switch (i) {
@@ -45,18 +33,6 @@ gpio::LedPattern to_pattern(Indicator i) {
       return gpio::LedPattern::failure;
   }
   return gpio::LedPattern::off;
-}
-
-ControlAction to_action(gpio::ButtonCommand c) {
-  switch (c) {
-    case gpio::ButtonCommand::start_calibration:
-      return ControlAction::kStart;
-    case gpio::ButtonCommand::finish_calibration:
-      return ControlAction::kFinish;
-    case gpio::ButtonCommand::cancel_calibration:
-      return ControlAction::kCancel;
-  }
-  return ControlAction::kCancel;
 }
 
 class GpioLinkImpl final : public GpioLink {
@@ -95,20 +71,18 @@ class GpioLinkImpl final : public GpioLink {
   }
 
  private:
+  // The press is an action of the shared vocabulary (session_control.hpp); the session decides,
+  // carries it out and reports it on the socket and in the log, as for a socket command.
   void on_press(const gpio::Press& press) {
-    const gpio::ButtonDecision d = router_.on_press(press, to_gpio(control_.state()));
-    report_(d.message);
-    // The session can cancel while solving (it discards the solve's result), so a queued
-    // cancel is carried out at once: the effect the router's queue describes.
-    if (d.command && d.disposition != gpio::Disposition::refused)
-      control_.request(to_action(*d.command), "button");
+    const bool is_long = press.kind == gpio::PressKind::long_press;
+    control_.request(is_long ? kLongPress : kShortPress,
+                     is_long ? "button (long press)" : "button (short press)");
   }
 
   EventLoop& loop_;
   SessionControl& control_;
   SensorTrigger& sensor_;
   std::function<void(const std::string&)> report_;
-  gpio::ButtonRouter router_;
   std::optional<gpio::GpioControls> controls_;
   std::optional<gpio::DataReadyLine> data_ready_;
 };

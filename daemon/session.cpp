@@ -23,52 +23,6 @@ protocol::Vector3 to_array(const Eigen::Vector3d& v) {
 
 }  // namespace
 
-const char* to_string(SessionState s) {
-  switch (s) {
-    case SessionState::kStreaming:
-      return "streaming";
-    case SessionState::kCalibrating:
-      return "calibrating";
-    case SessionState::kSolving:
-      return "solving";
-  }
-  return "?";
-}
-
-const char* to_string(ControlAction a) {
-  switch (a) {
-    case ControlAction::kStart:
-      return "start";
-    case ControlAction::kFinish:
-      return "finish";
-    case ControlAction::kCancel:
-      return "cancel";
-    case ControlAction::kToggle:
-      return "toggle";
-  }
-  return "?";
-}
-
-const char* to_string(Indicator i) {
-  switch (i) {
-    case Indicator::kStreamingCalibrated:
-      return "streaming-calibrated";
-    case Indicator::kStreamingUncalibrated:
-      return "streaming-uncalibrated";
-    case Indicator::kCalibratingWaiting:
-      return "calibrating-waiting";
-    case Indicator::kCalibratingHolding:
-      return "calibrating-holding";
-    case Indicator::kSolving:
-      return "solving";
-    case Indicator::kSuccess:
-      return "success";
-    case Indicator::kFailure:
-      return "failure";
-  }
-  return "?";
-}
-
 std::string describe_direction(const Eigen::Vector3d& up) {
   if (!(up.norm() > 0.0))
     return "unknown";
@@ -121,24 +75,20 @@ calib::SolverOptions Session::solver_options() const {
 }
 
 ControlOutcome Session::request(ControlAction action, std::string_view source) {
+  const ControlRule rule = control_rule(state_, action);
   ControlOutcome outcome;
-  switch (action) {
-    case ControlAction::kStart:
+  switch (rule.effect) {
+    case ControlEffect::kStart:
       outcome = start(source);
       break;
-    case ControlAction::kFinish:
+    case ControlEffect::kFinish:
       outcome = finish(source, "finished by " + std::string(source));
       break;
-    case ControlAction::kCancel:
+    case ControlEffect::kCancel:
       outcome = cancel(source, "cancelled by " + std::string(source));
       break;
-    case ControlAction::kToggle:
-      if (state_ == SessionState::kStreaming)
-        outcome = start(source);
-      else if (state_ == SessionState::kCalibrating)
-        outcome = finish(source, "finished by " + std::string(source));
-      else
-        outcome = {false, false, "refused: solving; the result comes in a moment"};
+    case ControlEffect::kRefuse:
+      outcome = {false, std::string("refused: ") + rule.refusal};
       break;
   }
   notice(source, outcome.message);
@@ -154,8 +104,6 @@ void Session::notice(std::string_view source, const std::string& message) {
 }
 
 ControlOutcome Session::start(std::string_view /*source*/) {
-  if (state_ != SessionState::kStreaming)
-    return {false, false, fmt::format("refused: a session is already {}", to_string(state_))};
   calib::DetectorOptions detector_options;
   detector_options.min_hold_s = config_.still_s;
   detector_.emplace(detector_options);
@@ -174,8 +122,7 @@ ControlOutcome Session::start(std::string_view /*source*/) {
   if (hooks_.started)
     hooks_.started();
   publish(progress_base("started"));
-  return {true, false,
-          "calibration started: hold the sensor still in one orientation after another"};
+  return {true, "calibration started: hold the sensor still in one orientation after another"};
 }
 
 void Session::push(const Sample& sample) {
@@ -287,9 +234,8 @@ void Session::on_solved(SolveOutcome outcome) {
 }
 
 ControlOutcome Session::finish(std::string_view source, const std::string& why) {
-  if (state_ != SessionState::kCalibrating)
-    return {false, false,
-            fmt::format("refused: no calibration is running ({})", to_string(state_))};
+  if (state_ != SessionState::kCalibrating)  // the timer or the session itself, a moment late
+    return {false, fmt::format("refused: no calibration is running ({})", to_string(state_))};
   if (auto segment = detector_->flush()) {
     set_->add(*segment);
     solve_set_->add(*segment);
@@ -303,7 +249,7 @@ ControlOutcome Session::finish(std::string_view source, const std::string& why) 
                                         why, have, config_.min_orientations),
                             nullptr},
         false);
-    return {true, false, "finished without a result: too few orientations"};
+    return {true, "finished without a result: too few orientations"};
   }
   set_state(SessionState::kSolving);
   publish(progress_base("solving"));
@@ -312,17 +258,18 @@ ControlOutcome Session::finish(std::string_view source, const std::string& why) 
   } else {
     submit(true);
   }
-  return {true, false, "solving " + std::to_string(have) + " orientations"};
+  return {true, "solving " + std::to_string(have) + " orientations"};
 }
 
 ControlOutcome Session::cancel(std::string_view /*source*/, const std::string& why) {
-  if (state_ == SessionState::kStreaming)
-    return {false, false, "refused: no calibration is running"};
+  const bool was_solving = state_ == SessionState::kSolving;
   worker_.discard();
   wanted_job_ = 0;
   timeout_timer_->disarm();
   end(protocol::CalResult{false, why + "; the stored calibration is kept", nullptr}, false);
-  return {true, false, "calibration cancelled; the stored calibration is kept"};
+  return {true, was_solving ? "calibration cancelled while solving (its result is discarded); the "
+                              "stored calibration is kept"
+                            : "calibration cancelled; the stored calibration is kept"};
 }
 
 void Session::conclude(const calib::SolveResult& result) {

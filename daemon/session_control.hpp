@@ -1,15 +1,22 @@
-// How other parts of the daemon drive and watch the calibration session without knowing its
-// internals: the socket commands, the GPIO button (daemon/gpio) and the status LED use only this.
+// The one control vocabulary of the calibration session, shared by the socket commands, the GPIO
+// button and the status LED: the session's states, the actions anyone may ask for, what each
+// action does in each state (control_rule, the table below), and what an indicator shows.
 //
-//   // a short press:
-//   auto outcome = control.request(ControlAction::kToggle, "button");
-//   // a long press:
-//   control.request(ControlAction::kCancel, "button");
-//   // the LED follows the indicator:
+//   state       | start (?CALIBRATE;) | finish (?FINISH;) | cancel (?CANCEL;, long press) | toggle
+//   (short press)
+//   ------------+---------------------+-------------------+-------------------------------+---------------------
+//   streaming   | start a session     | refused           | refused                       | start a
+//   session calibrating | refused             | solve, then store | cancel, keep the stored one   |
+//   solve, then store solving     | refused             | refused           | cancel: the solve's
+//   result is | refused
+//               |                     |                   | discarded, the stored one kept|
+//
+// Nothing is queued: an action is carried out at once or refused with the reason, and every
+// request is reported on the socket (a CAL_PROGRESS "notice" naming its source, e.g.
+// "button: refused: ..."), so a press is never lost silently.
+//
+//   control.request(kShortPress, "button");                    // a short press
 //   control.add_indicator_listener([&](Indicator i) { led.show(i); });
-//
-// Every request is reported on the socket (a CAL_PROGRESS "notice" naming the source), also
-// when it is refused, so a press is never lost silently.
 #pragma once
 
 #include <functional>
@@ -22,16 +29,27 @@ enum class SessionState { kStreaming, kCalibrating, kSolving };
 const char* to_string(SessionState s);  // "streaming", "calibrating", "solving"
 
 enum class ControlAction {
-  kStart,   // start a session (refused while one runs)
-  kFinish,  // end the running session and solve (refused when none runs)
-  kCancel,  // end it, keep the stored calibration
-  kToggle,  // start when streaming, finish when calibrating; queued while solving
+  kStart,   // ?CALIBRATE;
+  kFinish,  // ?FINISH;
+  kCancel,  // ?CANCEL; and a long press
+  kToggle,  // a short press: start when streaming, finish when calibrating
 };
-const char* to_string(ControlAction a);
+const char* to_string(ControlAction a);  // "start", "finish", "cancel", "toggle"
+
+// The button's two gestures.
+inline constexpr ControlAction kShortPress = ControlAction::kToggle;
+inline constexpr ControlAction kLongPress = ControlAction::kCancel;
+
+// What an action does in a state: the table above.
+enum class ControlEffect { kStart, kFinish, kCancel, kRefuse };
+struct ControlRule {
+  ControlEffect effect = ControlEffect::kRefuse;
+  const char* refusal = "";  // why, when refused ("no calibration is running")
+};
+ControlRule control_rule(SessionState state, ControlAction action);
 
 struct ControlOutcome {
-  bool accepted = false;  // the action was taken (or queued, see `queued`)
-  bool queued = false;    // will be taken when the running solve ends
+  bool accepted = false;  // the action was carried out
   std::string message;    // what happened, in words ("calibration started", "refused: ...")
 };
 

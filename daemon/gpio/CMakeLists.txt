@@ -14,7 +14,7 @@ message(STATUS "accelcal_gpio: libgpiod ${GPIOD_VERSION} (${GPIOD_INCLUDE_DIRS})
 
 # The pure logic (no libgpiod): unit-tested on synthetic timings.
 add_library(accelcal_gpio_logic STATIC debouncer.cpp press_classifier.cpp button_logic.cpp
-            button_router.cpp led_pattern.cpp gpio_config.cpp)
+            led_pattern.cpp gpio_config.cpp)
 target_include_directories(accelcal_gpio_logic PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(accelcal_gpio_logic PUBLIC accelcal::core PkgConfig::TOMLPP fmt::fmt
                       PRIVATE accelcal_warnings)
@@ -26,5 +26,6 @@ target_link_libraries(accelcal_gpio PUBLIC accelcal_gpio_logic PRIVATE PkgConfig
 
 # gpio-probe: lists chips and lines, and watches the button as the daemon would (docs/gpio.md).
 add_executable(accelcal-gpio-probe gpio_probe.cpp)
-target_link_libraries(accelcal-gpio-probe PRIVATE accelcal_gpio CLI11::CLI11 accelcal_warnings)
+target_link_libraries(accelcal-gpio-probe PRIVATE accelcal_gpio accelcald_control CLI11::CLI11
+                      accelcal_warnings)
 install(TARGETS accelcal-gpio-probe RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -4,11 +4,9 @@
 //
 // Integration (daemon):
 //   auto cfg = accelcal::gpio::parse_gpio_config(root["gpio"].as_table(), path);
-//   accelcal::gpio::ButtonRouter router;
 //   accelcal::gpio::GpioControls gpio(cfg, [&](const accelcal::gpio::Press& p) {
-//     auto d = router.on_press(p, session_state());   // act / queued / refused + message
-//     report_on_socket(d.message);
-//     if (d.disposition == Disposition::act) run(*d.command);
+//     // the session decides (daemon/session_control.hpp: a short press toggles, a long cancels)
+//     session.request(p.kind == PressKind::long_press ? kLongPress : kShortPress, "button");
 //   });
 //   for (auto& msg : gpio.problems()) log.warn(msg);     // streaming goes on without them
 //   loop.add_fd(gpio.fd(), EPOLLIN, [&](uint32_t) { gpio.dispatch(); });

@@ -12,10 +12,10 @@
 #include <optional>
 
 #include "accelcal/error.hpp"
-#include "daemon/gpio/button_router.hpp"
 #include "daemon/gpio/data_ready.hpp"
 #include "daemon/gpio/gpio_controls.hpp"
 #include "daemon/gpio/line_open.hpp"
+#include "daemon/session_control.hpp"
 
 namespace {
 
@@ -70,20 +70,26 @@ int watch(const std::string& config_path, int count, double timeout_s, const std
     return 0;
   }
 
-  ButtonRouter router;
-  SessionState state = SessionState::streaming;
+  // What the daemon would do with each press: the session's own rule (session_control.hpp),
+  // following the state as the daemon would, so a second press finishes what the first began.
+  using accelcal::daemon::ControlEffect;
+  accelcal::daemon::SessionState state = accelcal::daemon::SessionState::kStreaming;
   int presses = 0;
   GpioControls gpio(config, [&](const Press& p) {
-    const ButtonDecision d = router.on_press(p, state);
-    fmt::print("press {} held_ms={} -> {}{}\n", p.kind == PressKind::short_press ? "short" : "long",
-               p.held_ns / 1'000'000, to_string(d.disposition),
-               d.command ? fmt::format(" {}", to_string(*d.command)) : "");
+    const bool is_long = p.kind == PressKind::long_press;
+    const auto rule = accelcal::daemon::control_rule(
+        state, is_long ? accelcal::daemon::kLongPress : accelcal::daemon::kShortPress);
+    const char* what = rule.effect == ControlEffect::kStart    ? "start calibration"
+                       : rule.effect == ControlEffect::kFinish ? "finish calibration"
+                       : rule.effect == ControlEffect::kCancel ? "cancel calibration"
+                                                               : rule.refusal;
+    fmt::print("press {} held_ms={} -> {} {}\n", is_long ? "long" : "short", p.held_ns / 1'000'000,
+               rule.effect == ControlEffect::kRefuse ? "refused:" : "act", what);
     std::fflush(stdout);
-    // Follow the session as the daemon would, so a second press finishes what the first began.
-    if (d.disposition == Disposition::act && d.command) {
-      state = *d.command == ButtonCommand::start_calibration ? SessionState::calibrating
-                                                             : SessionState::streaming;
-    }
+    // A finish ends in streaming here: the probe has no solver.
+    state = rule.effect == ControlEffect::kStart    ? accelcal::daemon::SessionState::kCalibrating
+            : rule.effect == ControlEffect::kRefuse ? state
+                                                    : accelcal::daemon::SessionState::kStreaming;
     ++presses;
   });
   if (!gpio.has_button() && count > 0)
