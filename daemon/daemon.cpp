@@ -142,9 +142,9 @@ void Daemon::reload() {
     if (next.sensor.kind != config_.sensor.kind || next.sensor.bus != config_.sensor.bus ||
         next.socket.path != config_.socket.path)
       report("configuration reloaded; [sensor] and [socket] path changes need a restart");
+    server_->update_limits(next.socket);  // first: an unknown group changes nothing
     spdlog::set_level(spdlog::level::from_str(next.logging.level));
     session_->configure(next.calibration, next.gravity());
-    server_->update_limits(next.socket);
     if (next.calibration.state_directory != config_.calibration.state_directory)
       store_.emplace(next.calibration.state_directory,
                      static_cast<std::size_t>(next.calibration.history));

@@ -1,10 +1,10 @@
 #include "daemon/peer_access.hpp"
 
 #include <grp.h>
-#include <pwd.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <vector>
 
@@ -17,7 +17,20 @@ PeerCredentials peer_credentials(int socket_fd) {
   socklen_t length = sizeof cred;
   if (::getsockopt(socket_fd, SOL_SOCKET, SO_PEERCRED, &cred, &length) != 0)
     throw SystemError("client socket", "SO_PEERCRED failed", errno);
-  return PeerCredentials{cred.pid, cred.uid, cred.gid};
+  PeerCredentials peer{cred.pid, cred.uid, cred.gid, {}};
+  peer.groups.resize(64);
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    socklen_t bytes = static_cast<socklen_t>(peer.groups.size() * sizeof(gid_t));
+    if (::getsockopt(socket_fd, SOL_SOCKET, SO_PEERGROUPS, peer.groups.data(), &bytes) == 0) {
+      peer.groups.resize(bytes / sizeof(gid_t));
+      return peer;
+    }
+    if (errno != ERANGE)
+      break;
+    peer.groups.resize(bytes / sizeof(gid_t) + 1);  // the kernel said how many
+  }
+  peer.groups.clear();  // no SO_PEERGROUPS: only the primary group counts
+  return peer;
 }
 
 PeerPolicy::PeerPolicy(const std::string& group) : group_(group), own_uid_(::geteuid()) {
@@ -37,27 +50,8 @@ bool PeerPolicy::allows_control(const PeerCredentials& peer) const {
     return true;
   if (!gid_)
     return false;
-  if (peer.gid == *gid_)
-    return true;
-  // Supplementary groups of the peer's user (the kernel only tells the primary one).
-  std::vector<char> buffer(16384);
-  passwd pw{};
-  passwd* found = nullptr;
-  if (::getpwuid_r(peer.uid, &pw, buffer.data(), buffer.size(), &found) != 0 || found == nullptr)
-    return false;
-  int count = 64;
-  std::vector<gid_t> groups(static_cast<std::size_t>(count));
-  if (::getgrouplist(found->pw_name, found->pw_gid, groups.data(), &count) < 0) {
-    groups.resize(static_cast<std::size_t>(count));
-    if (::getgrouplist(found->pw_name, found->pw_gid, groups.data(), &count) < 0)
-      return false;
-  }
-  groups.resize(static_cast<std::size_t>(count));
-  for (const gid_t g : groups) {
-    if (g == *gid_)
-      return true;
-  }
-  return false;
+  return peer.gid == *gid_ ||
+         std::find(peer.groups.begin(), peer.groups.end(), *gid_) != peer.groups.end();
 }
 
 }  // namespace accelcal::daemon

@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 #include <sys/uio.h>
 #include <sys/un.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -129,6 +130,20 @@ Server::~Server() {
 }
 
 void Server::update_limits(const SocketConfig& config) {
+  if (config.group != policy_.group_name()) {
+    PeerPolicy next(config.group);  // throws for an unknown group: nothing changed yet
+    if (owns_path_) {
+      const gid_t gid = next.group_id().value_or(::getegid());
+      if (::chown(config_.path.c_str(), static_cast<uid_t>(-1), gid) != 0)
+        throw SystemError(config_.path,
+                          "cannot give the socket to group " +
+                              (config.group.empty() ? std::string("of the daemon") : config.group),
+                          errno);
+    }
+    spdlog::info("{}: control commands now need root{}", config_.path,
+                 config.group.empty() ? std::string() : " or group " + config.group);
+    policy_ = std::move(next);
+  }
   const std::string path = config_.path;
   config_ = config;
   config_.path = path;  // the socket is not moved by a reload
@@ -187,7 +202,7 @@ void Server::accept_clients() {
     client->id = next_id_++;
     try {
       client->peer = peer_credentials(fd.get());
-      client->may_control = policy_.allows_control(client->peer);
+      client->peer_known = true;
     } catch (const Error& e) {
       spdlog::warn("{}", e.what());
     }
@@ -202,8 +217,9 @@ void Server::accept_clients() {
     Client& ref = *client;
     clients_.emplace(id, std::move(client));
     ++stats_.accepted;
-    spdlog::debug("client {} connected (pid {}, uid {}{})", id, ref.peer.pid, ref.peer.uid,
-                  ref.may_control ? ", may calibrate" : "");
+    spdlog::debug("client {} connected (pid {}, uid {}, gid {}, {} supplementary groups{})", id,
+                  ref.peer.pid, ref.peer.uid, ref.peer.gid, ref.peer.groups.size(),
+                  ref.peer_known && policy_.allows_control(ref.peer) ? ", may calibrate" : "");
     send_now(ref, protocol::Version{release_});
     if (on_connect_)
       on_connect_(id);
@@ -340,7 +356,9 @@ void Server::handle_line(Client& client, std::string_view line) {
       send_now(client, client.watch);
     return;
   }
-  if (protocol::is_control(command.kind) && !client.may_control) {
+  // Decided now, not at connect: a reload that changes [socket] group applies at once.
+  if (protocol::is_control(command.kind) &&
+      !(client.peer_known && policy_.allows_control(client.peer))) {
     send_now(
         client,
         protocol::ErrorMessage{fmt::format(

@@ -83,8 +83,12 @@ class Server {
   void broadcast(const protocol::Message& message);
   void send(ClientId client, const protocol::Message& message);
 
-  // Applies a new configuration's limits (SIGHUP); the socket itself is kept.
+  // Applies a new configuration's limits and `group` (SIGHUP): the socket file is given to the
+  // new group, and every control command from then on, from connected clients too, is checked
+  // against it. The socket's path is kept. Throws accelcal::Error for an unknown group (then
+  // nothing is changed).
   void update_limits(const SocketConfig& config);
+  bool may_control(const PeerCredentials& peer) const { return policy_.allows_control(peer); }
 
   int client_count() const;
   int watcher_count() const;
@@ -104,7 +108,7 @@ class Server {
     ClientId id = 0;
     UniqueFd fd;
     PeerCredentials peer;
-    bool may_control = false;
+    bool peer_known = false;  // SO_PEERCRED answered (else the peer may not control)
     protocol::Watch watch;
     std::string input;
     bool discarding = false;  // inside an oversized line: skip to its newline

@@ -1,16 +1,21 @@
 // The socket protocol against the real daemon: greeting, status, watch, poll, malformed and
 // oversized commands, client limits, refused control commands, configuration checking.
+#include <fmt/format.h>
 #include <grp.h>
 #include <gtest/gtest.h>
 #include <pwd.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "accelcal/error.hpp"
 #include "common/run_program.hpp"
@@ -262,6 +267,87 @@ TEST(DaemonProtocol, ControlCommandsAreRefusedForAnUnprivilegedPeer) {
   const auto s = wait_for<protocol::Status>(root, 5s);
   ASSERT_TRUE(s);
   EXPECT_EQ(s->state, "calibrating");
+}
+
+// Runs `body` in a child process as user nobody with exactly `groups` as its supplementary
+// groups; returns its exit status (`body`'s result; 10+ a step of the switch failed).
+int as_nobody(const std::vector<gid_t>& groups, const std::function<int()>& body) {
+  const passwd* nobody = ::getpwnam("nobody");
+  const pid_t child = ::fork();
+  if (child == 0) {
+    if (::setgroups(groups.size(), groups.data()) != 0 || ::setgid(nobody->pw_gid) != 0 ||
+        ::setuid(nobody->pw_uid) != 0)
+      ::_exit(10);
+    try {
+      ::_exit(body());
+    } catch (...) {
+      ::_exit(14);
+    }
+  }
+  int status = 0;
+  if (child < 0 || ::waitpid(child, &status, 0) != child || !WIFEXITED(status))
+    return 99;
+  return WEXITSTATUS(status);
+}
+
+// ?CANCEL; with no session running: 0 when the peer may control (refused for want of a
+// session), 1 when it may not ("permission denied"), 11+ otherwise.
+int cancel_as_peer(const std::filesystem::path& socket) {
+  auto c = protocol::Connection::connect(socket.string());
+  if (!c.read_until<protocol::Version>(5s))
+    return 11;
+  c.send_line("?CANCEL;\n");
+  const auto e = wait_for<protocol::ErrorMessage>(c, 5s);
+  if (!e)
+    return 12;
+  if (e->message.find("permission denied") != std::string::npos)
+    return 1;
+  return e->message.find("no calibration is running") != std::string::npos ? 0 : 13;
+}
+
+// Issue 15 item 4: membership of [socket] group is decided from the peer's own credentials
+// (SO_PEERCRED gid, SO_PEERGROUPS supplementary groups), not the account database (nobody is in
+// no group there), and SIGHUP applies a changed group to the socket file and to every command.
+TEST(DaemonProtocol, SocketGroupComesFromThePeersCredentialsAndAReloadAppliesIt) {
+  if (::geteuid() != 0)
+    GTEST_SKIP() << "needs root to switch to user nobody";
+  const group* first = ::getgrnam("dialout");
+  const group* second = first ? ::getgrnam("floppy") : nullptr;
+  if (::getpwnam("nobody") == nullptr || first == nullptr || second == nullptr)
+    GTEST_SKIP() << "needs user nobody and groups dialout and floppy";
+  const gid_t dialout = first->gr_gid;
+  const gid_t floppy = second->gr_gid;
+  TempDir dir("accelcald-test", TempDir::kTraversable);
+  const auto config_with = [&](const char* group_name) {
+    std::string config = fast_sim_config(dir.path());
+    config.replace(config.find("[socket]\n"), 9,
+                   fmt::format("[socket]\nmode = \"0666\"\ngroup = \"{}\"\n", group_name));
+    return config;
+  };
+  DaemonProcess daemon(dir.path(), config_with("dialout"));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  const auto socket = daemon.socket_path();
+  const auto socket_gid = [&] {
+    struct stat st {};
+    return ::stat(socket.c_str(), &st) == 0 ? st.st_gid : static_cast<gid_t>(-1);
+  };
+  EXPECT_EQ(socket_gid(), dialout);
+  EXPECT_EQ(as_nobody({dialout}, [&] { return cancel_as_peer(socket); }), 0) << daemon.log();
+  EXPECT_EQ(as_nobody({floppy}, [&] { return cancel_as_peer(socket); }), 1);
+  EXPECT_EQ(as_nobody({}, [&] { return cancel_as_peer(socket); }), 1);
+
+  auto watcher = daemon.connect();
+  watcher.send_line("?WATCH={\"enable\":true};\n");
+  ASSERT_TRUE(wait_for<protocol::Watch>(watcher, 5s));
+  std::ofstream(daemon.config_path()) << config_with("floppy");
+  daemon.signal(SIGHUP);
+  const auto reloaded = wait_for<protocol::Status>(watcher, 10s, [](const protocol::Status& s) {
+    return s.message && s.message->find("configuration reloaded") != std::string::npos;
+  });
+  ASSERT_TRUE(reloaded) << daemon.log();
+  EXPECT_EQ(socket_gid(), floppy);
+  EXPECT_EQ(as_nobody({dialout}, [&] { return cancel_as_peer(socket); }), 1) << daemon.log();
+  EXPECT_EQ(as_nobody({floppy}, [&] { return cancel_as_peer(socket); }), 0) << daemon.log();
 }
 
 TEST(DaemonConfig, ShippedConfigurationIsValid) {
