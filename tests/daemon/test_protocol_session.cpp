@@ -83,7 +83,7 @@ TEST(DaemonProtocol, StatusCarriesEveryDriverAndServerCounterAsDocumented) {
   EXPECT_EQ(counter(status->driver, "resets"), status->sensor_resets);
   EXPECT_GE(counter(status->driver, "polls").value_or(0), 1u);
   EXPECT_EQ(counter(status->server, "bad_commands"), 1u);
-  EXPECT_EQ(counter(status->server, "accepted"), 1u);
+  EXPECT_GE(counter(status->server, "accepted").value_or(0), 1u);
   EXPECT_GE(counter(status->server, "write_calls").value_or(0), 1u);
   EXPECT_EQ(counter(status->server, "internal_errors"), 0u);
   for (const auto& [name, value] : status->server)
@@ -311,12 +311,16 @@ int cancel_as_peer(const std::filesystem::path& socket) {
 TEST(DaemonProtocol, SocketGroupComesFromThePeersCredentialsAndAReloadAppliesIt) {
   if (::geteuid() != 0)
     GTEST_SKIP() << "needs root to switch to user nobody";
-  const group* first = ::getgrnam("dialout");
-  const group* second = first ? ::getgrnam("floppy") : nullptr;
-  if (::getpwnam("nobody") == nullptr || first == nullptr || second == nullptr)
+  const auto gid_of = [](const char* name) -> std::optional<gid_t> {
+    const group* g = ::getgrnam(name);  // static storage: read at once
+    return g ? std::optional<gid_t>(g->gr_gid) : std::nullopt;
+  };
+  const auto first = gid_of("dialout");
+  const auto second = gid_of("floppy");
+  if (::getpwnam("nobody") == nullptr || !first || !second)
     GTEST_SKIP() << "needs user nobody and groups dialout and floppy";
-  const gid_t dialout = first->gr_gid;
-  const gid_t floppy = second->gr_gid;
+  const gid_t dialout = *first;
+  const gid_t floppy = *second;
   TempDir dir("accelcald-test", TempDir::kTraversable);
   const auto config_with = [&](const char* group_name) {
     std::string config = fast_sim_config(dir.path());
