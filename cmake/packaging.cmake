@@ -33,8 +33,10 @@ local programs on a Unix socket, under a hardened systemd unit.
 .
 accelctl is the daemon's client (status, calibration, samples), accelcal
 calibrates recorded data offline, and accelcal-gpio-probe checks the wiring of
-the calibration button, status LED and data-ready line. Manual pages and a
-standard-library Python client (an example) are included.")
+the calibration button, status LED and data-ready line, and accelcal-mqtt
+publishes the daemon's state and samples to an MQTT broker (a separate,
+disabled unit). Manual pages and a standard-library Python client (an
+example) are included.")
 set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_INSTALL_PREFIX /usr)  # what CMAKE_INSTALL_PREFIX is when cpack installs (SET_DESTDIR)
@@ -94,7 +96,7 @@ endif()
 # Maintainer scripts (cmake/deb/*.in; the unit handling is what dh_installsystemd
 # --no-enable --no-start generates: deb-systemd-helper, deb-systemd-invoke) and the
 # configuration file kept across upgrades. A new program's unit joins ACCELCAL_DEB_UNITS.
-set(ACCELCAL_DEB_UNITS accelcald.service accelcald.socket)
+set(ACCELCAL_DEB_UNITS accelcald.service accelcald.socket accelcal-mqtt.service)
 list(JOIN ACCELCAL_DEB_UNITS " " ACCELCAL_DEB_UNITS_WORDS)
 get_property(ACCELCAL_STATE_DIR GLOBAL PROPERTY ACCELCAL_STATE_DIR)
 get_property(_socket GLOBAL PROPERTY ACCELCAL_SOCKET_PATH)
@@ -105,7 +107,7 @@ set(_deb ${PROJECT_BINARY_DIR}/deb-control)
 foreach(script postinst prerm postrm)
   configure_file(${CMAKE_CURRENT_LIST_DIR}/deb/${script}.in ${_deb}/${script} @ONLY)
 endforeach()
-file(WRITE ${_deb}/conffiles "/etc/accelcal/accelcald.toml\n")
+file(WRITE ${_deb}/conffiles "/etc/accelcal/accelcald.toml\n/etc/accelcal/accelcal-mqtt.toml\n")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${_deb}/postinst ${_deb}/prerm ${_deb}/postrm
                                        ${_deb}/conffiles)
 set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION TRUE)

@@ -2,8 +2,7 @@
 # the programs' pages from their own --help/--version (make-program-page.sh, help2man; each
 # subcommand's --help becomes a subsection), accelcald.toml(5) from docs/configuration.md
 # (make-config-page.sh, pandoc). A new program is one accelcal_program_page() line and its
-# NAME.h2m (what --help cannot say: FILES, EXIT STATUS, SEE ALSO), e.g.:
-#   accelcal_program_page(accelcal-mqtt 1 "publish accelcald's samples over MQTT")
+# NAME.h2m (what --help cannot say: FILES, EXIT STATUS, SEE ALSO).
 find_program(ACCELCAL_HELP2MAN help2man REQUIRED)
 find_program(ACCELCAL_PANDOC pandoc REQUIRED)
 find_program(ACCELCAL_GZIP gzip REQUIRED)
@@ -35,6 +34,7 @@ accelcal_program_page(accelcald 8 "field calibration daemon for MPU6050 accelero
 accelcal_program_page(accelctl 1 "client of accelcald: status, calibration, samples")
 accelcal_program_page(accelcal 1 "offline calibration of recorded accelerometer data")
 accelcal_program_page(accelcal-gpio-probe 1 "check the GPIO button, LED and data-ready wiring")
+accelcal_program_page(accelcal-mqtt 1 "publish accelcald's state and samples over MQTT")
 
 set(_config_page ${CMAKE_CURRENT_BINARY_DIR}/accelcald.toml.5)
 add_custom_command(

@@ -16,7 +16,8 @@ set(ACCELCAL_SOCKET_PATH ${ACCELCAL_RUNTIME_DIR}/${ACCELCAL_SOCKET_NAME})
 # should handle it in its maintainer scripts).
 set(ACCELCAL_UNITS
   accelcald.service
-  accelcald.socket)
+  accelcald.socket
+  accelcal-mqtt.service)
 
 # An install to /usr (the package) puts units and udev rules where this system's systemd and
 # udev keep theirs (Debian 12: /lib/..., Debian 13: /usr/lib/...); see cmake/install_layout.cmake.

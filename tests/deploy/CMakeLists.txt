@@ -33,19 +33,27 @@ set(_expected ${ACCELCAL_UNIT_DIR}/accelcald.service ${ACCELCAL_UNIT_DIR}/accelc
               ${CMAKE_INSTALL_DOCDIR}/install-raspberry-pi.md
               ${CMAKE_INSTALL_SBINDIR}/accelcald ${CMAKE_INSTALL_BINDIR}/accelctl
               ${CMAKE_INSTALL_BINDIR}/accelcal ${CMAKE_INSTALL_BINDIR}/accelcal-gpio-probe
-              ${ACCELCAL_CONFIG_FILE})
+              ${ACCELCAL_CONFIG_FILE} ${ACCELCAL_UNIT_DIR}/accelcal-mqtt.service
+              ${CMAKE_INSTALL_BINDIR}/accelcal-mqtt ${ACCELCAL_ETC_DIR}/accelcal/accelcal-mqtt.toml
+              ${CMAKE_INSTALL_MANDIR}/man1/accelcal-mqtt.1.gz)
 
 add_test(NAME deploy.install_files COMMAND ${_check} files ${_expected})
 add_test(NAME deploy.sysusers COMMAND ${_check} sysusers)
 add_test(NAME deploy.security_exposure COMMAND ${_check} security ${ACCELCAL_MAX_EXPOSURE})
-# verify needs the daemon's binary (ExecStart=): the built one stands in for the installed one.
-add_test(NAME deploy.systemd_verify COMMAND ${_check} verify $<TARGET_FILE:accelcald>)
+# The bridge has the network it exists for (AF_INET/AF_INET6): a little more than the daemon.
+set(ACCELCAL_MQTT_MAX_EXPOSURE 2.5 CACHE STRING "Highest exposure accepted for accelcal-mqtt")
+add_test(NAME deploy.mqtt_security_exposure
+         COMMAND ${_check} security ${ACCELCAL_MQTT_MAX_EXPOSURE} accelcal-mqtt.service)
+# verify needs the programs' binaries (ExecStart=): the built ones stand in for the installed ones.
+add_test(NAME deploy.systemd_verify
+         COMMAND ${_check} verify $<TARGET_FILE:accelcald> $<TARGET_FILE:accelcal-mqtt>)
 get_property(_socket GLOBAL PROPERTY ACCELCAL_SOCKET_PATH)
 get_property(_state GLOBAL PROPERTY ACCELCAL_STATE_DIR)
 add_test(NAME deploy.paths_match_daemon
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check-paths.sh $<TARGET_FILE:accelcald>
                  ${PROJECT_SOURCE_DIR}/config/accelcald.toml ${_socket} ${_state})
-set(_tests deploy.install_files deploy.sysusers deploy.security_exposure deploy.systemd_verify
+set(_tests deploy.install_files deploy.sysusers deploy.security_exposure
+           deploy.mqtt_security_exposure deploy.systemd_verify
            deploy.paths_match_daemon)
 # The real daemon started as the units start it: socket passed, sd_notify, watchdog.
 find_program(ACCELCAL_SOCKET_ACTIVATE systemd-socket-activate REQUIRED)

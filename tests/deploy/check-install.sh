@@ -3,8 +3,8 @@
 # Usage: check-install.sh BUILD_DIR PREFIX CHECK [ARG]
 #   files PATH...      each PATH (relative to PREFIX, or absolute like /etc/...) is installed
 #                      (a full install: every room's install rules)
-#   verify DAEMON      `systemd-analyze verify` passes on the installed units, with ExecStart=
-#                      pointing at the built DAEMON binary
+#   verify DAEMON MQTT `systemd-analyze verify` passes on the installed units, with ExecStart=
+#                      pointing at the built DAEMON and MQTT (accelcal-mqtt) binaries
 #   security MAX [UNIT] `systemd-analyze security --offline=yes` rates UNIT (default
 #                      accelcald.service) <= MAX
 #   sysusers           the installed sysusers.d entry creates the user and groups in a new root
@@ -37,18 +37,20 @@ case "$check" in
   verify)
     # verify looks the ExecStart= binary up on this machine, where it is not installed: check
     # copies of the units whose ExecStart= names the built daemon instead.
-    daemon=$1
+    daemon=$1 mqtt=$2
     copies="$root/verify"
     mkdir -p "$copies"
-    for unit in "$units"/accelcald.service "$units"/accelcald.socket; do
-      sed -E "s#^ExecStart=[^ ]*/accelcald #ExecStart=$daemon #" "$unit" >"$copies/$(basename "$unit")"
+    names=(accelcald.service accelcald.socket accelcal-mqtt.service)
+    for name in "${names[@]}"; do
+      sed -E -e "s#^ExecStart=[^ ]*/accelcald #ExecStart=$daemon #" \
+          -e "s#^ExecStart=[^ ]*/accelcal-mqtt #ExecStart=$mqtt #" "$units/$name" >"$copies/$name"
     done
-    grep -H '^ExecStart=' "$copies/accelcald.service"
-    out=$(systemd-analyze verify "$copies/accelcald.service" "$copies/accelcald.socket" 2>&1) ||
+    grep -H '^ExecStart=' "$copies"/*.service
+    out=$(cd "$copies" && systemd-analyze verify "${names[@]/#/$copies/}" 2>&1) ||
       { echo "$out"; echo "systemd-analyze verify failed"; exit 1; }
     # verify exits 0 on some warnings (unknown keys, bad values): those are failures here.
     if [[ -n "$out" ]]; then echo "$out"; echo "systemd-analyze verify printed warnings"; exit 1; fi
-    echo "systemd-analyze verify: accelcald.service and accelcald.socket are clean"
+    echo "systemd-analyze verify: ${names[*]} are clean"
     ;;
   security)
     max=$1 unit=${2:-accelcald.service}

@@ -69,7 +69,7 @@ TEST(BridgeFaults, WrongPasswordIsAClearErrorAndExit1) {
       << bridge->log();
 }
 
-TEST(BridgeFaults, CredentialsReadableByOthersAreRefusedAtStart) {
+TEST(BridgeFaults, CredentialsReadableByOthersAreRefusedAtStartWithExit2) {
   TempDir dir("accelcal-mqtt");
   const auto creds = write_credentials(dir.path(), "board", "pw", 0644);
   spit(dir / "b.toml",
@@ -78,18 +78,18 @@ TEST(BridgeFaults, CredentialsReadableByOthersAreRefusedAtStart) {
   auto run =
       run_program({ACCELCAL_MQTT_PATH, "--config", (dir / "b.toml").string(), "--check-config"},
                   merged_output(10s));
-  EXPECT_EQ(run.exit_code, 1) << run.out;
+  EXPECT_EQ(run.exit_code, 2) << run.out;
   EXPECT_NE(run.out.find("mode 0644"), std::string::npos) << run.out;
 }
 
-TEST(BridgeFaults, InvalidPrefixIsRefusedWithFileLineAndKey) {
+TEST(BridgeFaults, InvalidPrefixIsRefusedWithFileLineKeyAndExit2) {
   TempDir dir("accelcal-mqtt");
   auto text = bridge_config(dir / "none.sock", 1883, "b1");
   text.replace(text.find("prefix = \"test/accelcal\""), 24, "prefix = \"test/+/x\"");
   spit(dir / "b.toml", text);
   auto run =
       run_program({ACCELCAL_MQTT_PATH, "--config", (dir / "b.toml").string()}, merged_output(10s));
-  EXPECT_EQ(run.exit_code, 1) << run.out;
+  EXPECT_EQ(run.exit_code, 2) << run.out;
   EXPECT_NE(run.out.find("b.toml:9:10: [topics] prefix \"test/+/x\" contains a wildcard"),
             std::string::npos)
       << run.out;

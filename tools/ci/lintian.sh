@@ -18,6 +18,8 @@ while (($#)); do
   esac
 done
 log() { echo "lintian.sh: $*"; }
+# Absolute: cpack runs inside the build tree.
+build=$(realpath -m "$build") arm64=$(realpath -m "$arm64")
 
 if ! command -v lintian >/dev/null; then
   sudo_cmd=()
@@ -44,14 +46,22 @@ check_contents() {  # check_contents DEB
            ./usr/share/man/man1/accelctl.1.gz ./usr/share/man/man1/accelcal.1.gz \
            ./usr/share/man/man1/accelcal-gpio-probe.1.gz ./usr/share/man/man5/accelcald.toml.5.gz \
            ./usr/share/doc/accelcal/copyright ./usr/share/doc/accelcal/changelog.gz \
-           ./usr/share/doc/accelcal/examples/accelcal_client.py; do
+           ./usr/share/doc/accelcal/examples/accelcal_client.py \
+           ./usr/bin/accelcal-mqtt ./usr/share/man/man1/accelcal-mqtt.1.gz \
+           ./etc/accelcal/accelcal-mqtt.toml; do
     grep -qxF "$f" <<<"$files" || { log "$(basename "$deb") lacks $f"; return 1; }
   done
   unit=$(dpkg-deb --fsys-tarfile "$deb" | tar -xO --wildcards '*/systemd/system/accelcald.service')
   grep -qx 'ExecStart=/usr/sbin/accelcald --config /etc/accelcal/accelcald.toml' <<<"$unit" ||
     { grep '^ExecStart=' <<<"$unit"; log "the unit does not start /usr/sbin/accelcald with /etc"; return 1; }
-  dpkg-deb --ctrl-tarfile "$deb" | tar -xO ./conffiles | grep -qx /etc/accelcal/accelcald.toml ||
-    { log "/etc/accelcal/accelcald.toml is not a conffile"; return 1; }
+  local conffile
+  for conffile in /etc/accelcal/accelcald.toml /etc/accelcal/accelcal-mqtt.toml; do
+    dpkg-deb --ctrl-tarfile "$deb" | tar -xO ./conffiles | grep -qx "$conffile" ||
+      { log "$conffile is not a conffile"; return 1; }
+  done
+  unit=$(dpkg-deb --fsys-tarfile "$deb" | tar -xO --wildcards '*/systemd/system/accelcal-mqtt.service')
+  grep -qx 'ExecStart=/usr/bin/accelcal-mqtt --config /etc/accelcal/accelcal-mqtt.toml' <<<"$unit" ||
+    { grep '^ExecStart=' <<<"$unit"; log "the bridge's unit does not start /usr/bin/accelcal-mqtt with /etc"; return 1; }
   log "$(basename "$deb"): /usr, /etc, units, manual pages, conffile as expected"
 }
 

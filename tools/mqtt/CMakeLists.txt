@@ -7,5 +7,6 @@ target_link_libraries(accelcal_mqtt_bridge PUBLIC accelcal::protocol PkgConfig::
                       PkgConfig::TOMLPP fmt::fmt spdlog::spdlog PRIVATE accelcal_warnings)
 add_executable(accelcal-mqtt main.cpp)
 target_link_libraries(accelcal-mqtt PRIVATE accelcal_mqtt_bridge CLI11::CLI11 accelcal_warnings)
-# Not installed yet: the package (cmake/packaging.cmake, man/, systemd/) takes it, its unit and
-# its configuration in a follow-up (a program in /usr/bin needs its manual page for lintian).
+# Installed with its manual page (man/), unit and configuration (systemd/, the package's
+# conffiles in cmake/packaging.cmake); not enabled by the package.
+install(TARGETS accelcal-mqtt RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

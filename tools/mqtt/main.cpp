@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
+#include <optional>
 
 #include "accelcal/error.hpp"
 #include "bridge.hpp"
@@ -25,18 +26,26 @@ int main(int argc, char** argv) {
   }
   spdlog::set_default_logger(spdlog::stderr_logger_mt("accelcal-mqtt"));
   spdlog::set_pattern("%^%l%$: %v");
+  // A bad configuration is permanent (exit 2: the unit's RestartPreventExitStatus= stops
+  // restarting it); anything later may pass (exit 1: restarted).
+  std::optional<BridgeConfig> config;
+  std::optional<Credentials> credentials;
   try {
-    BridgeConfig config = load_config(config_file);
-    std::optional<Credentials> credentials;
-    if (!config.broker.credentials_file.empty())
-      credentials = load_credentials(config.broker.credentials_file);
-    if (check_only) {
-      std::cout << config_file << ": ok (board " << config.topics.board_id << ", broker "
-                << config.broker.host << ":" << config.broker.port << ")\n";
-      return 0;
-    }
-    spdlog::set_level(spdlog::level::from_str(config.log_level));
-    Bridge bridge(std::move(config), std::move(credentials));
+    config = load_config(config_file);
+    if (!config->broker.credentials_file.empty())
+      credentials = load_credentials(config->broker.credentials_file);
+  } catch (const accelcal::Error& e) {
+    spdlog::critical("{}", e.what());
+    return 2;
+  }
+  if (check_only) {
+    std::cout << config_file << ": ok (board " << config->topics.board_id << ", broker "
+              << config->broker.host << ":" << config->broker.port << ")\n";
+    return 0;
+  }
+  try {
+    spdlog::set_level(spdlog::level::from_str(config->log_level));
+    Bridge bridge(std::move(*config), std::move(credentials));
     return bridge.run();
   } catch (const accelcal::Error& e) {
     spdlog::critical("{}", e.what());
