@@ -6,13 +6,12 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <numbers>
 
 #include "accelcal/error.hpp"
 #include "calib/static_detector.hpp"
 #include "sim/simulated_accelerometer.hpp"
+#include "xsens/xsens_recording.hpp"
 
 namespace accelcal::calib {
 namespace {
@@ -156,25 +155,13 @@ TEST(OrientationSet, GivenCentreAndReclustering) {
 // The xsens recording in raw offset-binary counts, with no centre given: its README counts
 // "about 14 distinct directions" among its 38 holds.
 TEST(OrientationSet, XsensRecordingHasAboutFourteenOrientations) {
-  const std::filesystem::path path =
-      std::filesystem::path(ACCELCAL_SHARED_DATA_DIR) / "xsens" / "xsens_acc.mat";
-  if (!std::filesystem::exists(path))
-    GTEST_SKIP() << path << " absent";
-  std::ifstream in(path);
-  StaticDetector detector;
+  if (!test::xsens_present())
+    GTEST_SKIP() << test::xsens_dir() << " absent";
   OrientationSetOptions o;
   o.centre_mode = CentreMode::kAuto;
   OrientationSet set(o);
-  double t = 0, x = 0, y = 0, z = 0;
-  while (in >> t >> x >> y >> z) {
-    Sample s;
-    s.t_s = t;
-    s.v = {x, y, z};
-    if (auto seg = detector.push(s))
-      set.add(*seg);
-  }
-  if (auto seg = detector.flush())
-    set.add(*seg);
+  for (const Segment& seg : test::detect_holds(test::load_xsens_columns("xsens_acc.mat")))
+    set.add(seg);
   EXPECT_GE(set.size(), 12u);
   EXPECT_LE(set.size(), 16u);
   // Every orientation lies on the sphere around the estimated centre (|g| is ~4060 counts).

@@ -6,14 +6,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <limits>
 #include <numbers>
 #include <vector>
 
 #include "accelcal/error.hpp"
 #include "sim/simulated_accelerometer.hpp"
+#include "xsens/xsens_recording.hpp"
 
 namespace accelcal::calib {
 namespace {
@@ -370,27 +369,10 @@ TEST(StaticDetector, RejectsBadOptions) {
   EXPECT_THROW(StaticDetector{o}, Error);
 }
 
-// The xsens file: four whitespace-separated columns t ax ay az (raw counts). A tiny loader;
-// the product's reader lives in lib/io.
-std::vector<Sample> load_xsens(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::vector<Sample> out;
-  double t = 0, x = 0, y = 0, z = 0;
-  while (in >> t >> x >> y >> z) {
-    Sample s;
-    s.t_s = t;
-    s.v = {x, y, z};
-    out.push_back(s);
-  }
-  return out;
-}
-
 TEST(StaticDetector, XsensRecordingHasAtLeastTheHoldsImuTkFinds) {
-  const std::filesystem::path path =
-      std::filesystem::path(ACCELCAL_SHARED_DATA_DIR) / "xsens" / "xsens_acc.mat";
-  if (!std::filesystem::exists(path))
-    GTEST_SKIP() << path << " absent";
-  const std::vector<Sample> samples = load_xsens(path);
+  if (!test::xsens_present())
+    GTEST_SKIP() << test::xsens_dir() << " absent";
+  const std::vector<Sample> samples = test::load_xsens_columns("xsens_acc.mat");
   ASSERT_GT(samples.size(), 50000u);
   const std::vector<Segment> segments = detect(samples);
   EXPECT_GE(segments.size(), 38u);  // IMU-TK: 38, and it needs the first 30-50 s still

@@ -3,9 +3,7 @@
 add_executable(test_gyro
   test_gyro_xsens.cpp
   test_rate_integrator.cpp)
-target_link_libraries(test_gyro PRIVATE accelcal::calib accelcal::io accelcal_warnings
-                      GTest::gtest_main)
-target_compile_definitions(test_gyro PRIVATE
-                           ACCELCAL_SHARED_DATA_DIR="${ACCELCAL_SHARED_DATA_DIR}")
+target_link_libraries(test_gyro PRIVATE accelcal::calib accelcal::io accelcal_test_xsens
+                      accelcal_warnings GTest::gtest_main)
 include(GoogleTest)
 gtest_discover_tests(test_gyro PROPERTIES LABELS unit)

@@ -6,7 +6,6 @@
 
 #include <Eigen/LU>
 #include <cmath>
-#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -15,24 +14,13 @@
 #include "calib/gyro_calibration.hpp"
 #include "calib/solver.hpp"
 #include "calib/static_detector.hpp"
+#include "xsens/xsens_recording.hpp"
 
 namespace accelcal::calib {
 namespace {
 
-constexpr double kXsensGravity = 9.81744;  // its authors' local gravity
-
-std::filesystem::path xsens_dir() {
-  return std::filesystem::path(ACCELCAL_SHARED_DATA_DIR) / "xsens";
-}
-
-std::vector<Sample> load_columns(const std::string& name) {
-  std::vector<Sample> samples;
-  std::ifstream in(xsens_dir() / name);
-  Sample s;
-  while (in >> s.t_s >> s.v.x() >> s.v.y() >> s.v.z())
-    samples.push_back(s);
-  return samples;
-}
+using test::kXsensGravity;
+using test::xsens_dir;
 
 struct Xsens {
   std::vector<Sample> acc;
@@ -46,34 +34,19 @@ struct Xsens {
 // per hold, raw units); nullopt when the data is absent.
 std::optional<Xsens> load_xsens() {
   Xsens x;
-  x.acc = load_columns("xsens_acc.mat");
-  const std::vector<Sample> g = load_columns("xsens_gyro.mat");
+  x.acc = test::load_xsens_columns("xsens_acc.mat");
+  const std::vector<Sample> g = test::load_xsens_columns("xsens_gyro.mat");
   if (x.acc.empty() || g.size() != x.acc.size())
     return std::nullopt;
   for (const Sample& s : g) {
     x.t.push_back(s.t_s);
     x.gyro.push_back(s.v);
   }
-  StaticDetector detector;
-  for (const auto& s : x.acc) {
-    if (auto seg = detector.push(s))
-      x.segments.push_back(*seg);
-  }
-  if (auto seg = detector.flush())
-    x.segments.push_back(*seg);
-  std::vector<Orientation> in;
-  for (const auto& h : x.segments) {
-    Orientation o;
-    o.mean = h.mean;
-    o.variance = h.variance;
-    o.samples = h.count;
-    o.segments = 1;
-    in.push_back(o);
-  }
+  x.segments = test::detect_holds(x.acc);
   SolverOptions o;
   o.units = InputUnits::kRaw;
   o.gravity_mps2 = kXsensGravity;
-  const SolveResult r = solve(in, o);
+  const SolveResult r = solve(test::one_orientation_per_hold(x.segments), o);
   if (!r.accepted)
     return std::nullopt;
   x.acc_cal = r.calibration;
@@ -114,6 +87,27 @@ Score score(const Xsens& x, const std::vector<GyroHold>& holds, const Eigen::Mat
   return s;
 }
 
+// Our gyro solve on `holds`, and the score of ours and of IMU-TK's published parameters on the
+// same pairs with the same integrator and gravity directions.
+struct Comparison {
+  GyroSolveResult result;
+  Eigen::Matrix3d m_imutk;
+  Score ours;
+  Score imutk;
+};
+
+Comparison compare_with_imutk(const Xsens& x, const std::vector<GyroHold>& holds) {
+  Comparison c;
+  GyroSolverOptions o;
+  o.units = GyroUnits::kRaw;
+  c.result = solve_gyro(x.t, x.gyro, holds, o);
+  Eigen::Vector3d b_imutk;
+  imutk_gyro(c.m_imutk, b_imutk);
+  c.ours = score(x, holds, c.result.calibration.matrix, c.result.calibration.bias);
+  c.imutk = score(x, holds, c.m_imutk, b_imutk);
+  return c;
+}
+
 TEST(GyroXsens, BeatsImuTkPublishedGyroOnItsOwnIntervals) {
   const auto x = load_xsens();
   if (!x)
@@ -127,15 +121,8 @@ TEST(GyroXsens, BeatsImuTkPublishedGyroOnItsOwnIntervals) {
   }
   ASSERT_EQ(holds.size(), 38u);
 
-  GyroSolverOptions o;
-  o.units = GyroUnits::kRaw;
-  const GyroSolveResult r = solve_gyro(x->t, x->gyro, holds, o);
+  const auto [r, m_imutk, ours, imutk] = compare_with_imutk(*x, holds);
   ASSERT_TRUE(r.accepted) << r.reason;
-  Eigen::Matrix3d m_imutk;
-  Eigen::Vector3d b_imutk;
-  imutk_gyro(m_imutk, b_imutk);
-  const Score ours = score(*x, holds, r.calibration.matrix, r.calibration.bias);
-  const Score imutk = score(*x, holds, m_imutk, b_imutk);
   std::printf(
       "xsens, IMU-TK's 38 intervals, 37 pairs: ours %.3f deg RMS (max %.3f), IMU-TK's "
       "parameters %.3f deg RMS (max %.3f) with our integrator and gravity directions; "
@@ -165,15 +152,8 @@ TEST(GyroXsens, OurOwnHoldsScoreBelowImuTkParametersOnTheSamePairs) {
     holds.push_back(make_gyro_hold(x->acc, s.first_index, s.first_index + s.count - 1, x->acc_cal));
   }
   ASSERT_GE(holds.size(), 30u);
-  GyroSolverOptions o;
-  o.units = GyroUnits::kRaw;
-  const GyroSolveResult r = solve_gyro(x->t, x->gyro, holds, o);
+  const auto [r, m_imutk, ours, imutk] = compare_with_imutk(*x, holds);
   ASSERT_TRUE(r.accepted) << r.reason;
-  Eigen::Matrix3d m_imutk;
-  Eigen::Vector3d b_imutk;
-  imutk_gyro(m_imutk, b_imutk);
-  const Score ours = score(*x, holds, r.calibration.matrix, r.calibration.bias);
-  const Score imutk = score(*x, holds, m_imutk, b_imutk);
   std::printf(
       "xsens, our %zu holds: ours %.3f deg RMS (max %.3f), IMU-TK's parameters %.3f deg "
       "RMS (max %.3f)\n",

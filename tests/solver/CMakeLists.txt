@@ -10,8 +10,6 @@ add_executable(test_solver
   test_stored_uncertainty.cpp
   test_xsens.cpp)
 target_link_libraries(test_solver PRIVATE accelcal::calib accelcal::sim accelcal::io
-                      accelcal_warnings GTest::gtest_main)
-target_compile_definitions(test_solver PRIVATE
-                           ACCELCAL_SHARED_DATA_DIR="${ACCELCAL_SHARED_DATA_DIR}")
+                      accelcal_test_xsens accelcal_warnings GTest::gtest_main)
 include(GoogleTest)
 gtest_discover_tests(test_solver PROPERTIES LABELS unit)

@@ -2,27 +2,16 @@
 // means beats IMU-TK's published parameters on the same holds. Skips when the data is absent.
 #include <gtest/gtest.h>
 
-#include <filesystem>
-#include <fstream>
+#include <cmath>
 
 #include "calib/solver.hpp"
 #include "calib/static_detector.hpp"
+#include "xsens/xsens_recording.hpp"
 
 namespace accelcal::calib {
 namespace {
 
-constexpr double kXsensGravity = 9.81744;  // its authors' local gravity
-
-std::vector<Sample> load_xsens() {
-  const std::filesystem::path path =
-      std::filesystem::path(ACCELCAL_SHARED_DATA_DIR) / "xsens" / "xsens_acc.mat";
-  std::vector<Sample> samples;
-  std::ifstream in(path);
-  Sample s;
-  while (in >> s.t_s >> s.v.x() >> s.v.y() >> s.v.z())
-    samples.push_back(s);
-  return samples;
-}
+using test::kXsensGravity;
 
 double rms_norm_error_mps2(const std::vector<Segment>& holds, const Eigen::Matrix3d& m,
                            const Eigen::Vector3d& b) {
@@ -33,32 +22,13 @@ double rms_norm_error_mps2(const std::vector<Segment>& holds, const Eigen::Matri
 }
 
 TEST(Xsens, BeatsImuTkPublishedParametersOnTheSameHolds) {
-  const std::vector<Sample> samples = load_xsens();
+  const std::vector<Sample> samples = test::load_xsens_columns("xsens_acc.mat");
   if (samples.empty())
     GTEST_SKIP() << "no xsens data under " << ACCELCAL_SHARED_DATA_DIR;
   ASSERT_GT(samples.size(), 50000u);
-
-  StaticDetector detector;
-  std::vector<Segment> holds;
-  for (const auto& s : samples) {
-    if (auto seg = detector.push(s))
-      holds.push_back(*seg);
-  }
-  if (auto seg = detector.flush())
-    holds.push_back(*seg);
+  const std::vector<Segment> holds = test::detect_holds(samples);
   ASSERT_GE(holds.size(), 30u);
-
-  // Every hold is its own residual: averaging revisits whose directions differ by a degree or
-  // two would put the merged mean inside the sphere (cos 1 deg = 1 - 150e-6, 0.15 mg).
-  std::vector<Orientation> in;
-  for (const auto& h : holds) {
-    Orientation x;
-    x.mean = h.mean;
-    x.variance = h.variance;
-    x.samples = h.count;
-    x.segments = 1;
-    in.push_back(x);
-  }
+  const std::vector<Orientation> in = test::one_orientation_per_hold(holds);
   SolverOptions o;
   o.units = InputUnits::kRaw;
   o.gravity_mps2 = kXsensGravity;
