@@ -161,7 +161,7 @@ std::optional<std::string> Connection::read_line(std::chrono::milliseconds timeo
   }
 }
 
-std::optional<Message> Connection::read(std::chrono::milliseconds timeout) {
+std::optional<Connection::RawItem> Connection::read_raw(std::chrono::milliseconds timeout) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   for (;;) {
     if (!buffer_.empty() && buffer_[0] == kBinarySampleMagic[0]) {
@@ -169,23 +169,32 @@ std::optional<Message> Connection::read(std::chrono::milliseconds timeout) {
         auto sample = from_binary(std::as_bytes(std::span(buffer_.data(), sizeof(BinarySample))));
         buffer_.erase(0, sizeof(BinarySample));
         if (sample)
-          return Message{*sample};
+          return RawItem{std::move(*sample)};
         throw Error(path_, "corrupt binary sample record");
       }
     } else {
       const auto newline = buffer_.find('\n');
       if (newline != std::string::npos) {
-        const std::string line = buffer_.substr(0, newline);
+        std::string line = buffer_.substr(0, newline);
         buffer_.erase(0, newline + 1);
-        try {
-          return decode(line);
-        } catch (const Error& e) {
-          throw Error(path_, std::string("malformed line from accelcald: ") + e.what());
-        }
+        return RawItem{std::move(line)};
       }
     }
     if (!fill(deadline))
       return std::nullopt;
+  }
+}
+
+std::optional<Message> Connection::read(std::chrono::milliseconds timeout) {
+  auto item = read_raw(timeout);
+  if (!item)
+    return std::nullopt;
+  if (auto* sample = std::get_if<Sample>(&*item))
+    return Message{std::move(*sample)};
+  try {
+    return decode(std::get<std::string>(*item));
+  } catch (const Error& e) {
+    throw Error(path_, std::string("malformed line from accelcald: ") + e.what());
   }
 }
 

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <variant>
 
 #include "accelcal/unique_fd.hpp"
 #include "protocol/command.hpp"
@@ -37,6 +38,12 @@ class Connection {
 
   // The next message (JSON or binary record), waiting at most `timeout`; nullopt on timeout.
   std::optional<Message> read(std::chrono::milliseconds timeout);
+
+  // The next item as it came, for a relay that forwards lines verbatim and wants samples
+  // without a JSON parse: a binary record decoded, or a JSON line undecoded. Binary records
+  // carry no wall clock (time_unix_s is 0).
+  using RawItem = std::variant<Sample, std::string>;
+  std::optional<RawItem> read_raw(std::chrono::milliseconds timeout);
 
   // Reads until a message of type T arrives (others are discarded) or the deadline passes.
   template <typename T>

@@ -1,6 +1,10 @@
 #include "daemon_link.hpp"
 
 #include <spdlog/spdlog.h>
+#include <time.h>
+
+#include <cstdint>
+#include <variant>
 
 #include "accelcal/error.hpp"
 #include "protocol/codec.hpp"
@@ -10,6 +14,17 @@ namespace accelcal::mqtt {
 namespace {
 // Lines handled per readable event before the loop looks at its other sockets.
 constexpr int kMaxLinesPerRead = 4096;
+
+// CLOCK_REALTIME at the CLOCK_MONOTONIC instant `t_mono_ns`, in s since 1970 (as the daemon
+// computes SAMPLE's `time`).
+double wall_time_s(std::int64_t t_mono_ns) {
+  timespec real{}, mono{};
+  ::clock_gettime(CLOCK_REALTIME, &real);
+  ::clock_gettime(CLOCK_MONOTONIC, &mono);
+  const std::int64_t offset_ns =
+      (real.tv_sec - mono.tv_sec) * 1'000'000'000LL + (real.tv_nsec - mono.tv_nsec);
+  return static_cast<double>(t_mono_ns + offset_ns) * 1e-9;
+}
 }  // namespace
 
 DaemonLink::DaemonLink(DaemonConfig config, DaemonCallbacks callbacks)
@@ -35,6 +50,9 @@ void DaemonLink::connect(Clock::time_point now) {
   greeted_ = false;
   protocol::Command watch{protocol::CommandKind::kWatch, {}};
   watch.watch.enable = true;
+  // Samples as 56-byte records: at 1 kHz, parsing a JSON SAMPLE line each millisecond was most
+  // of the bridge's CPU (docs/performance.md, mqtt). Every other object stays a JSON line.
+  watch.watch.binary = true;
   send(watch);
   send({protocol::CommandKind::kStatus, {}});
   send({protocol::CommandKind::kCalibration, {}});
@@ -65,16 +83,24 @@ bool DaemonLink::send(const protocol::Command& command) {
 
 void DaemonLink::handle_readable() {
   for (int i = 0; i < kMaxLinesPerRead && connection_; ++i) {
-    std::optional<std::string> line;
+    std::optional<protocol::Connection::RawItem> item;
     try {
-      line = connection_->read_line(std::chrono::milliseconds(0));
+      item = connection_->read_raw(std::chrono::milliseconds(0));
     } catch (const Error& e) {
       lost(e.what());
       return;
     }
-    if (!line)
+    if (!item)
       return;
-    dispatch(*line);
+    if (auto* sample = std::get_if<protocol::Sample>(&*item)) {
+      // A record has no wall clock: the daemon's is its monotonic time plus the host's
+      // realtime - monotonic offset, which is this host's too.
+      sample->time_unix_s = wall_time_s(sample->t_mono_ns);
+      if (callbacks_.sample)
+        callbacks_.sample(*sample);
+    } else {
+      dispatch(std::get<std::string>(*item));
+    }
   }
 }
 
