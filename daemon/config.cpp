@@ -4,17 +4,28 @@
 
 #include <toml++/toml.h>
 #include <cmath>
+#include <limits>
 #include <set>
+#include <utility>
 
 #include "accelcal/error.hpp"
 #include "accelcal/gravity.hpp"
+#include "daemon/peer_access.hpp"
+#include "io/calibration_file.hpp"
+#include "io/input_limits.hpp"
+#include "io/whole_file.hpp"
+#include "sensor/mpu6050.hpp"
 
 namespace accelcal::daemon {
 
 namespace {
 
+// "file:line:col" of a node; a node from an -o override names the override (its source path,
+// see apply_override), not the file.
 std::string where(const Config& config, const toml::source_region& src) {
-  const std::string file = config.source.empty() ? std::string("<override>") : config.source;
+  const std::string file = src.path                ? *src.path
+                           : config.source.empty() ? std::string("<override>")
+                                                   : config.source;
   if (src.begin.line == 0)
     return file;
   return fmt::format("{}:{}:{}", file, src.begin.line, src.begin.column);
@@ -55,11 +66,15 @@ class TableReader {
         fail(*node, key, "must be a number");
       out = static_cast<T>(*v);
     } else {
+      // Checked in the key's own type: 4294967296 must not become 0 in an int.
       auto v = node->value_exact<std::int64_t>();
       if (!v)
         fail(*node, key, "must be an integer");
       if (*v < 0 && std::is_unsigned_v<T>)
         fail(*node, key, "must not be negative");
+      if (!std::in_range<T>(*v))
+        fail(*node, key,
+             fmt::format("{} is out of range (at most {})", *v, std::numeric_limits<T>::max()));
       out = static_cast<T>(*v);
     }
   }
@@ -75,13 +90,21 @@ class TableReader {
     }
   }
 
-  // A number that must lie in [lo, hi].
+  // A number that must lie in [lo, hi], checked on the value as written (before any
+  // conversion to the key's type).
   template <typename T>
   void read_range(const char* key, T& out, double lo, double hi) {
+    const toml::node* n = table_ == nullptr ? nullptr : table_->get(key);
+    if (n != nullptr && (n->is_integer() || n->is_floating_point())) {
+      const double v = n->value<double>().value_or(std::nan(""));
+      if (!(v >= lo && v <= hi)) {
+        const std::string written = n->is_integer()
+                                        ? std::to_string(*n->value_exact<std::int64_t>())
+                                        : fmt::format("{}", v);
+        fail(*n, key, fmt::format("must be in [{}, {}], got {}", lo, hi, written));
+      }
+    }
     read(key, out);
-    if (table_ != nullptr && table_->get(key) != nullptr &&
-        (static_cast<double>(out) < lo || static_cast<double>(out) > hi))
-      fail(*table_->get(key), key, fmt::format("must be in [{}, {}]", lo, hi));
   }
 
   void read_choice(const char* key, std::string& out, std::initializer_list<const char*> choices) {
@@ -145,7 +168,9 @@ void read_sensor(const Config& c, const toml::table* t, SensorConfig& s) {
   r.read("dlpf_hz", s.dlpf_hz);
   if (std::set<int>{0, 184, 94, 44, 21, 10, 5}.count(s.dlpf_hz) == 0)
     r.fail(*t->get("dlpf_hz"), "dlpf_hz", "must be 0 (automatic), 184, 94, 44, 21, 10 or 5");
-  r.read_range("rate_hz", s.rate_hz, 1.0, 1000.0);
+  // The driver's own limits (a rate it refuses must not pass --check-config).
+  r.read_range("rate_hz", s.rate_hz, sensor::Mpu6050Config::kMinRateHz,
+               sensor::Mpu6050Config::kMaxRateHz);
   r.read("fifo", s.fifo);
   r.read_range("poll_hz", s.poll_hz, 0.0, 10000.0);
   r.finish();
@@ -239,6 +264,14 @@ void read_socket(const Config& c, const toml::table* t, SocketConfig& s) {
     }
   }
   r.read("group", s.group);
+  if (!s.group.empty()) {
+    // The lookup the server makes at start (an unknown group stops the start).
+    try {
+      (void)PeerPolicy(s.group);
+    } catch (const Error&) {
+      r.fail(*t->get("group"), "group", "no group named \"" + s.group + "\" on this system");
+    }
+  }
   r.read_range("max_clients", s.max_clients, 1, 4096);
   r.read_range("max_line", s.max_line, 64, 1 << 20);
   r.read_range("queue_messages", s.queue_messages, 8, 1 << 20);
@@ -253,29 +286,51 @@ void read_logging(const Config& c, const toml::table* t, LoggingConfig& s) {
   r.finish();
 }
 
-// "sensor.kind=sim" -> root["sensor"]["kind"] = "sim" (value parsed as TOML, bare words as
-// strings).
+// Moves every key of `from` into `into`, merging tables key by key (the nodes keep their
+// source positions: toml++ copies drop them).
+void merge(toml::table& into, toml::table&& from) {
+  for (auto&& [key, value] : from) {
+    toml::table* mine = into.get_as<toml::table>(key);
+    if (mine != nullptr && value.is_table()) {
+      merge(*mine, std::move(*value.as_table()));
+      continue;
+    }
+    into.insert_or_assign(key, std::move(value));
+  }
+}
+
+// "sensor.kind=sim" -> root["sensor"]["kind"] = "sim". The assignment is read as TOML (a dotted
+// key) so a bad value points at its column in the override; a value that is not TOML is taken
+// as a string (bare words). Every node it adds carries the source "override '...'".
 void apply_override(toml::table& root, const std::string& assignment) {
+  const std::string label = "override '" + assignment + "'";
   const auto eq = assignment.find('=');
   const auto dot = assignment.find('.');
   if (eq == std::string::npos || dot == std::string::npos || dot > eq)
-    throw Error("override '" + assignment + "'", "expected section.key=value");
-  const std::string section = assignment.substr(0, dot);
-  const std::string key = assignment.substr(dot + 1, eq - dot - 1);
-  const std::string value = assignment.substr(eq + 1);
+    throw Error(label, "expected section.key=value");
   toml::table parsed;
   try {
-    const std::string text = "v = " + value;
-    parsed = toml::parse(std::string_view(text), std::string_view("<override>"));
+    parsed = toml::parse(std::string_view(assignment), std::string_view(label));
   } catch (const toml::parse_error&) {
-    parsed = toml::table{{"v", value}};
+    std::string quoted = assignment.substr(0, eq) + "=\"";
+    for (const char ch : assignment.substr(eq + 1)) {
+      if (ch == '"' || ch == '\\')
+        quoted += '\\';
+      quoted += ch;
+    }
+    quoted += '"';
+    try {
+      parsed = toml::parse(std::string_view(quoted), std::string_view(label));
+    } catch (const toml::parse_error& e) {
+      throw Error(label, "cannot be read as section.key=value: " + std::string(e.description()));
+    }
   }
-  if (!root.contains(section))
-    root.insert(section, toml::table{});
-  toml::table* table = root[section].as_table();
-  if (table == nullptr)
-    throw Error("override '" + assignment + "'", "'" + section + "' is not a table");
-  table->insert_or_assign(key, *parsed.get("v"));
+  for (auto&& [section, value] : parsed) {
+    const toml::node* existing = root.get(section);
+    if (existing != nullptr && !existing->is_table())
+      throw Error(label, "'" + std::string(section.str()) + "' is not a table");
+  }
+  merge(root, std::move(parsed));
 }
 
 }  // namespace
@@ -289,15 +344,24 @@ double Config::gravity() const {
 }
 
 Config load_config(const std::string& path, const std::vector<std::string>& overrides) {
+  if (path.empty())
+    return parse_config({}, "", overrides);
+  // A directory, a device (/dev/zero) or a FIFO is refused by type, a huge file by size;
+  // neither silently means "defaults".
+  return parse_config(io::read_whole_file(path, io::kMaxConfigFileBytes), path, overrides);
+}
+
+Config parse_config(std::string_view text, const std::string& source,
+                    const std::vector<std::string>& overrides) {
   Config config;
-  config.source = path;
+  config.source = source;
   toml::table root;
-  if (!path.empty()) {
+  if (!source.empty()) {
     try {
-      root = toml::parse_file(path);
+      root = toml::parse(text, std::string_view(source));
     } catch (const toml::parse_error& e) {
       const auto& src = e.source();
-      throw Error(fmt::format("{}:{}:{}", path, src.begin.line, src.begin.column),
+      throw Error(fmt::format("{}:{}:{}", source, src.begin.line, src.begin.column),
                   std::string(e.description()));
     }
   }
@@ -315,11 +379,28 @@ Config load_config(const std::string& path, const std::vector<std::string>& over
   read_calibration(config, subtable(config, root, "calibration"), config.calibration);
   read_socket(config, subtable(config, root, "socket"), config.socket);
   read_logging(config, subtable(config, root, "logging"), config.logging);
-  if (const toml::table* gpio = subtable(config, root, "gpio"))
-    config.gpio = std::make_shared<const toml::table>(*gpio);
-  if (config.sim.time_scale != 1.0 && config.sensor.kind != "sim")
-    throw Error(config.source.empty() ? "[sim] time_scale" : config.source,
+  if (subtable(config, root, "gpio") != nullptr) {
+    // Moved, not copied: a copied toml node loses its source position ([gpio] errors would
+    // point at file:0:0).
+    config.gpio = std::make_shared<const toml::table>(std::move(*root.get_as<toml::table>("gpio")));
+  }
+  // The file the simulated sensor loads at start: a missing or bad one must fail here too.
+  if (config.sensor.kind == "sim" && !config.sim.truth.empty()) {
+    const std::string at = where(config, *root.at_path("sim.truth").node());
+    bool in_g = false;
+    try {
+      in_g = io::load_calibration(config.sim.truth).input_units == InputUnits::kG;
+    } catch (const Error& e) {
+      throw Error(at, std::string("[sim] truth: ") + e.what());
+    }
+    if (!in_g)
+      throw Error(at, "[sim] truth: must be a calibration in input units \"g\"");
+  }
+  if (config.sim.time_scale != 1.0 && config.sensor.kind != "sim") {
+    const toml::node* node = root.at_path("sim.time_scale").node();
+    throw Error(node != nullptr ? where(config, *node) : config.source,
                 "[sim] time_scale applies only to [sensor] kind = \"sim\"");
+  }
   return config;
 }
 

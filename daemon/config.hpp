@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace toml {
@@ -113,6 +114,13 @@ struct Config {
 
 // Reads `path` (empty: defaults only) and applies `overrides` ("section.key=value", value in
 // TOML syntax; bare words are taken as strings). Throws accelcal::Error "file:line:col: ...".
+// Throws io::FormatError for a `path` that is no regular file or is larger than
+// io::kMaxConfigFileBytes.
 Config load_config(const std::string& path, const std::vector<std::string>& overrides = {});
+
+// The same for the text of a file already read (`source` names it in messages; empty: no
+// file, `text` is ignored). The fuzz harness's entry.
+Config parse_config(std::string_view text, const std::string& source,
+                    const std::vector<std::string>& overrides = {});
 
 }  // namespace accelcal::daemon

@@ -165,8 +165,7 @@ void Daemon::load_stored_calibration() {
   io::StoreLoadResult loaded = store_->load();
   calibration_note_.reset();
   if (!loaded.error.empty()) {
-    calibration_note_ = fmt::format("stored calibration unusable ({}); moved aside to {}",
-                                    loaded.error, loaded.moved_aside_to.string());
+    calibration_note_ = fmt::format("stored calibration unusable: {}", loaded.error);
   } else if (loaded.calibration && loaded.calibration->input_units != InputUnits::kG) {
     calibration_note_ =
         fmt::format("stored calibration {} is in units \"{}\"; the daemon needs \"g\"",
@@ -212,6 +211,13 @@ void Daemon::on_sample(const sensor::RawSample& raw, std::int64_t t_mono_ns) {
   out.time_unix_s = static_cast<double>(t_mono_ns + realtime_minus_monotonic_ns()) * 1e-9;
   const Eigen::Vector3d acc =
       calibration_ ? corrector_.apply(s.v, s.temp_c) : Eigen::Vector3d(s.v * kNominalScale);
+  if (!acc.allFinite()) {
+    // Not JSON, and no value a client can use (the loader bounds M and b, so this is a bug).
+    if (refused_samples_++ % 10000 == 0)
+      spdlog::error("sample {} refused: its corrected value is not finite ({} refused)", raw.seq,
+                    refused_samples_);
+    return;
+  }
   for (int axis = 0; axis < 3; ++axis) {
     out.acc_mps2[static_cast<std::size_t>(axis)] = acc[axis];
   }

@@ -68,6 +68,7 @@ class Daemon {
   protocol::Sample latest_sample_;
   bool have_sample_ = false;
   std::uint64_t samples_ = 0;
+  std::uint64_t refused_samples_ = 0;  // corrected values not finite: never sent
   std::unique_ptr<Server> server_;
   LoopClock session_clock_{loop_};
   std::unique_ptr<SolverWorker> solver_;  // outlives session_

@@ -10,6 +10,7 @@
 #include "calib/solver.hpp"
 #include "calib/static_detector.hpp"
 #include "io/calibration_json.hpp"
+#include "io/input_limits.hpp"
 #include "io/sample_reader.hpp"
 #include "io/sample_writer.hpp"
 #include "io/whole_file.hpp"
@@ -25,7 +26,7 @@ const std::filesystem::path kXsens =
 const std::string& recording_text() {
   static const std::string text = [] {
     if (std::filesystem::exists(kXsens))
-      return io::read_whole_file(kXsens.string());
+      return io::read_whole_file(kXsens.string(), io::kMaxSampleFileBytes);
     std::string t;
     char line[128];
     for (int i = 0; i < 51175; ++i) {

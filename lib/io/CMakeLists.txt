@@ -15,5 +15,5 @@ add_library(accelcal_io STATIC
 add_library(accelcal::io ALIAS accelcal_io)
 target_include_directories(accelcal_io PUBLIC ${PROJECT_SOURCE_DIR}/lib)
 target_link_libraries(accelcal_io PUBLIC accelcal::core nlohmann_json::nlohmann_json
-                      PRIVATE accelcal_warnings)
+                      PRIVATE fmt::fmt accelcal_warnings)
 set_target_properties(accelcal_io PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -2,12 +2,13 @@
 
 #include "io/atomic_file.hpp"
 #include "io/calibration_json.hpp"
+#include "io/input_limits.hpp"
 #include "io/whole_file.hpp"
 
 namespace accelcal::io {
 
 Calibration load_calibration(const std::filesystem::path& path) {
-  const std::string text = read_whole_file(path.string());
+  const std::string text = read_whole_file(path.string(), kMaxCalibrationFileBytes);
   return parse_calibration(text, path.string());
 }
 

@@ -1,5 +1,7 @@
 #include "io/calibration_json.hpp"
 
+#include <fmt/format.h>
+
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
@@ -7,7 +9,6 @@
 #include <set>
 
 #include "accelcal/error.hpp"
-#include "accelcal/json_text.hpp"
 #include "io/format_error.hpp"
 #include "io/json_fields.hpp"
 
@@ -24,6 +25,33 @@ constexpr double kMaxGravity = 10.5;
 constexpr double kMinTempC = -40.0;  // the MPU6050's operating range
 constexpr double kMaxTempC = 85.0;
 constexpr double kMaxScalePerC = 0.01;  // 1 %/C: 50 times the datasheet's +-0.02 %/C
+
+// What a calibration of an accelerometer can hold, per input unit: the largest reading (4 times
+// the MPU6050's 16 g range, 65536 for counts) and the largest gain (m/s^2 per input unit, 100
+// times nominal). Finite values beyond them (a bias of 1e308) are no calibration, and with them
+// M (p - b) overflows to infinity for ordinary readings; within them every correction of a
+// plausible reading is a finite number.
+struct PlausibleRange {
+  double reading;
+  double gain;
+};
+
+PlausibleRange plausible_range(InputUnits units) {
+  switch (units) {
+    case InputUnits::kG:
+      return {64.0, 1000.0};
+    case InputUnits::kMps2:
+      return {64.0 * kMaxGravity, 100.0};
+    case InputUnits::kCounts:
+      return {65536.0, 1.0};
+    case InputUnits::kRaw:
+      break;
+  }
+  return {1e9, 1e3};  // any linear unit: bounds that keep every product finite
+}
+
+// The temperature range a coefficient is applied over (the MPU6050's, -40 to 85 C).
+constexpr double kTempSpanC = 125.0;
 
 // ---------------------------------------------------------------------------------------------
 // Writing
@@ -362,7 +390,10 @@ ordered_json calibration_to_json(const Calibration& cal) {
   j["orientations"] = std::move(orientations);
   if (!cal.created_utc.empty())
     j["created_utc"] = cal.created_utc;
-  j["sensor"] = sensor_json(cal.sensor);
+  // A calibration read from a file without "sensor" has no kind: written back without it too
+  // (an empty kind is refused by the reader).
+  if (!cal.sensor.kind.empty())
+    j["sensor"] = sensor_json(cal.sensor);
   if (cal.temperature)
     j["temperature"] = temperature_json(*cal.temperature);
   return j;
@@ -408,16 +439,45 @@ Calibration calibration_from_json(const json& j, const std::string& source) {
         .fail("expected local gravity in m/s^2 (9.0 to 10.5), got " + j["gravity_mps2"].dump());
   }
   cal.matrix = json_fields::matrix3(json_fields::require(j, "matrix", doc), doc.key("matrix"));
+  // Bounds first: a gain of 1e300 is implausible, not "singular" (its determinant overflows).
+  const PlausibleRange plausible = plausible_range(cal.input_units);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      if (std::abs(cal.matrix(r, c)) > plausible.gain) {
+        doc.key("matrix")
+            .index(static_cast<std::size_t>(r))
+            .index(static_cast<std::size_t>(c))
+            .fail(fmt::format("{:g} is not a plausible gain (at most {:g} m/s^2 per {})",
+                              cal.matrix(r, c), plausible.gain, units));
+      }
+    }
+  }
   // A singular M maps some readings to nothing: not a correction anyone can use.
   const double scale = cal.matrix.cwiseAbs().maxCoeff();
   if (scale == 0.0 || std::abs(cal.matrix.determinant()) <= 1e-12 * scale * scale * scale)
     doc.key("matrix").fail("the matrix is singular");
   cal.bias = json_fields::vector3(json_fields::require(j, "bias", doc), doc.key("bias"));
-
+  for (int r = 0; r < 3; ++r) {
+    if (std::abs(cal.bias[r]) > plausible.reading) {
+      doc.key("bias")
+          .index(static_cast<std::size_t>(r))
+          .fail(fmt::format("{:g} is not a plausible bias (at most {:g} {})", cal.bias[r],
+                            plausible.reading, units));
+    }
+  }
   if (const json* p = json_fields::optional(j, "parameters"))
     read_parameters(*p, doc.key("parameters"), cal);
-  if (const json* q = json_fields::optional(j, "quality"))
+  if (const json* q = json_fields::optional(j, "quality")) {
     read_quality(*q, doc.key("quality"), cal.quality);
+  } else {
+    // No quality: nothing is known of its errors (unbounded, as an absent field is), which is
+    // not "0 mg".
+    constexpr double kUnbounded = std::numeric_limits<double>::infinity();
+    cal.quality.residual_rms_mg = kUnbounded;
+    cal.quality.residual_max_mg = kUnbounded;
+    cal.quality.predicted_rms_error_mg = kUnbounded;
+    cal.quality.condition_number = kUnbounded;
+  }
   if (const json* os = json_fields::optional(j, "orientations")) {
     const Place place = doc.key("orientations");
     const std::size_t n = json_fields::array(*os, place);
@@ -439,8 +499,18 @@ Calibration calibration_from_json(const json& j, const std::string& source) {
     doc.key("temperature").fail("missing (required in version 2)");
   if (version < 2 && t != nullptr)
     doc.key("temperature").fail("only version 2 files have temperature terms");
-  if (t != nullptr)
+  if (t != nullptr) {
     cal.temperature = read_temperature(*t, doc.key("temperature"));
+    const Place drift = doc.key("temperature").key("bias_per_c");
+    for (int axis = 0; axis < 3; ++axis) {
+      const double c = cal.temperature->bias_per_c[axis];
+      if (std::abs(c) * kTempSpanC > plausible.reading) {
+        drift.index(static_cast<std::size_t>(axis))
+            .fail(fmt::format("{:g} is not a plausible bias drift (at most {:g} {} per C)", c,
+                              plausible.reading / kTempSpanC, units));
+      }
+    }
+  }
   return cal;
 }
 
@@ -457,22 +527,7 @@ std::string json_to_text(const ordered_json& document) {
 Calibration parse_calibration(std::string_view text, const std::string& source) {
   if (text.find_first_not_of(" \t\r\n") == std::string_view::npos)
     throw FormatError(source, "", "empty file (expected a calibration JSON object)");
-  json j;
-  try {
-    j = parse_json_text(text);
-  } catch (const JsonTextError& e) {
-    // Turn the byte offset into line:column.
-    const std::size_t offset = e.offset();
-    std::size_t line = 1;
-    std::size_t line_start = 0;
-    for (std::size_t i = 0; i < offset; ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        line_start = i + 1;
-      }
-    }
-    throw FormatError(source, line, offset - line_start + 1, "invalid JSON: " + e.reason());
-  }
+  const json j = json_fields::parse_document(text, source);
   return calibration_from_json(j, source);
 }
 

@@ -13,6 +13,7 @@
 #include "io/calibration_file.hpp"
 #include "io/calibration_json.hpp"
 #include "io/format_error.hpp"
+#include "io/input_limits.hpp"
 #include "io/utc_time.hpp"
 #include "io/whole_file.hpp"
 
@@ -24,6 +25,11 @@ namespace {
 
 constexpr std::string_view kHistoryPrefix = "calibration-";
 constexpr std::string_view kHistorySuffix = ".json";
+// History numbers stay below this (a save a second for 31 years); a larger number in a name
+// (a planted calibration-18446744073709551615.json) is no history entry, and reaching it
+// renumbers the entries from 1 instead of wrapping to 0 (which sorted the newest entry last
+// and pruned it).
+constexpr unsigned long kMaxHistorySequence = 999'999'999;
 
 // The sequence number in "calibration-000012.json", or nullopt for any other name.
 std::optional<unsigned long> history_sequence(const fs::path& p) {
@@ -38,7 +44,7 @@ std::optional<unsigned long> history_sequence(const fs::path& p) {
   const char* last = name.data() + name.size() - kHistorySuffix.size();
   unsigned long seq = 0;
   const auto [ptr, ec] = std::from_chars(first, last, seq);
-  if (ec != std::errc() || ptr != last)
+  if (ec != std::errc() || ptr != last || seq > kMaxHistorySequence)
     return std::nullopt;
   return seq;
 }
@@ -57,24 +63,52 @@ void make_directory(const fs::path& dir) {
     throw SystemError(dir.string(), "cannot create the state directory", ec.value());
 }
 
+// Removes ".<name>.tmp-XXXXXX" files write_file_atomically left behind when the process died
+// between creating and renaming them. Only the daemon writes the store, and it writes nothing
+// while a store is being opened, so every such file is stale.
+std::size_t remove_stale_temporaries(const fs::path& dir) {
+  std::size_t removed = 0;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.size() > 1 && name[0] == '.' && name.find(".tmp-") != std::string::npos &&
+        entry.is_regular_file(ec)) {
+      if (fs::remove(entry.path(), ec))
+        ++removed;
+    }
+  }
+  return removed;
+}
+
 }  // namespace
 
 CalibrationStore::CalibrationStore(fs::path directory, std::size_t keep_previous)
     : directory_(std::move(directory)), keep_previous_(keep_previous) {
   make_directory(directory_);
   make_directory(history_dir());
+  stale_temporaries_removed_ =
+      remove_stale_temporaries(directory_) + remove_stale_temporaries(history_dir());
 }
 
 StoreLoadResult CalibrationStore::load() {
   StoreLoadResult result;
   const fs::path current = current_path();
   std::error_code ec;
-  if (!fs::exists(current, ec))
+  // lstat: a dangling symlink or a symlink loop is something stored that cannot be read, not
+  // "nothing stored".
+  if (fs::symlink_status(current, ec).type() == fs::file_type::not_found)
     return result;
   try {
     result.calibration = load_calibration(current);
     return result;
+  } catch (const SystemError& e) {
+    // Unreadable (permissions, I/O error): left where it is; the daemon runs uncalibrated and
+    // says why, rather than not starting.
+    result.error = std::string(e.what()) + " (left in place)";
+    return result;
   } catch (const FormatError& e) {
+    // Also a directory, a device, a FIFO or a file beyond the size limit (refused by type and
+    // size before reading).
     // Keep the bad file for a post-mortem, out of the way of the next load.
     fs::path aside = current;
     aside += ".bad-" + utc_compact_timestamp();
@@ -85,8 +119,7 @@ StoreLoadResult CalibrationStore::load() {
     if (::rename(current.c_str(), aside.c_str()) != 0)
       throw SystemError(current.string(), "cannot move the corrupt calibration aside", errno);
     sync_directory(directory_);
-    result.error =
-        std::string(e.what()) + " (moved aside to " + aside.string() + "; running uncalibrated)";
+    result.error = std::string(e.what()) + " (moved aside to " + aside.string() + ")";
     result.moved_aside_to = aside;
     return result;
   }
@@ -103,12 +136,16 @@ void CalibrationStore::replace(const Calibration& cal, QualityGate gate) {
   if (fs::exists(current, ec)) {
     // The old file joins the history by a hard link: no copy, and the rename below then only
     // swaps which inode calibration.json names.
-    const auto files = history_files();
+    auto files = history_files();
+    if (!files.empty() && *history_sequence(files.front()) >= kMaxHistorySequence) {
+      renumber_history(files);
+      files = history_files();
+    }
     const unsigned long next = files.empty() ? 1 : *history_sequence(files.front()) + 1;
     const fs::path entry = history_dir() / history_name(next);
     if (::link(current.c_str(), entry.c_str()) != 0) {
       // Filesystems without hard links: copy instead (still atomic per file).
-      write_file_atomically(entry, read_whole_file(current.string()));
+      write_file_atomically(entry, read_whole_file(current.string(), kMaxCalibrationFileBytes));
     }
     sync_directory(history_dir());
   }
@@ -131,6 +168,18 @@ std::vector<fs::path> CalibrationStore::history_files() const {
   for (auto& [seq, path] : found)
     paths.push_back(std::move(path));
   return paths;
+}
+
+void CalibrationStore::renumber_history(const std::vector<fs::path>& files) const {
+  // Oldest first to 1, 2, ...: every new number is below every old one, so no rename replaces
+  // an entry not yet renumbered.
+  unsigned long seq = 0;
+  for (auto it = files.rbegin(); it != files.rend(); ++it) {
+    const fs::path to = history_dir() / history_name(++seq);
+    if (to != *it && ::rename(it->c_str(), to.c_str()) != 0)
+      throw SystemError(it->string(), "cannot renumber a history entry", errno);
+  }
+  sync_directory(history_dir());
 }
 
 void CalibrationStore::prune_history() const {

@@ -36,16 +36,22 @@ class CalibrationStore {
   static constexpr std::size_t kDefaultKeepPrevious = 5;
   static constexpr const char* kCurrentName = "calibration.json";
 
-  // Creates `directory` (and history/) when missing. Throws accelcal::SystemError.
+  // Creates `directory` (and history/) when missing and removes temporary files a crashed save
+  // left there. Throws accelcal::SystemError.
   explicit CalibrationStore(std::filesystem::path directory,
                             std::size_t keep_previous = kDefaultKeepPrevious);
 
   const std::filesystem::path& directory() const { return directory_; }
   std::filesystem::path current_path() const { return directory_ / kCurrentName; }
+  // How many stale temporary files the constructor removed.
+  std::size_t stale_temporaries_removed() const { return stale_temporaries_removed_; }
 
-  // The calibration in use. A file that cannot be parsed or validated is renamed to
-  // calibration.json.bad-<UTC time> and reported in `error` (naming the field or line:column
-  // and the new name); the caller then runs uncalibrated. Throws only for I/O failures.
+  // The calibration in use. A file that cannot be parsed or validated, or is no regular file
+  // (a directory, a symlink to a device, a FIFO: refused by type before reading) or is larger
+  // than kMaxCalibrationFileBytes, is renamed to calibration.json.bad-<UTC time> and reported
+  // in `error` (naming the field or line:column and the new name); one that cannot be read is
+  // left in place and reported. The caller then runs uncalibrated. Throws only when a bad file
+  // cannot be moved aside.
   StoreLoadResult load();
 
   // Makes `cal` the calibration in use; the one it replaces goes to the history (oldest
@@ -66,9 +72,11 @@ class CalibrationStore {
   std::filesystem::path history_dir() const { return directory_ / "history"; }
   std::vector<std::filesystem::path> history_files() const;  // most recent first
   void prune_history() const;
+  void renumber_history(const std::vector<std::filesystem::path>& files) const;
 
   std::filesystem::path directory_;
   std::size_t keep_previous_;
+  std::size_t stale_temporaries_removed_ = 0;
 };
 
 }  // namespace accelcal::io

@@ -5,6 +5,7 @@
 
 #include "accelcal/error.hpp"
 #include "io/format_error.hpp"
+#include "io/input_limits.hpp"
 #include "io/json_fields.hpp"
 #include "io/whole_file.hpp"
 
@@ -112,13 +113,8 @@ GyroCalibration gyro_calibration_from_json(const json& j, const std::string& sou
 }
 
 std::optional<GyroCalibration> load_gyro_calibration(const std::filesystem::path& path) {
-  const std::string text = read_whole_file(path.string());
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw FormatError(path.string(), "", std::string("invalid JSON: ") + e.what());
-  }
+  const std::string text = read_whole_file(path.string(), kMaxCalibrationFileBytes);
+  const json j = json_fields::parse_document(text, path.string());
   const json* gyro = j.is_object() ? json_fields::optional(j, "gyro") : nullptr;
   if (gyro == nullptr)
     return std::nullopt;

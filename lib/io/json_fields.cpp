@@ -1,11 +1,31 @@
 #include "io/json_fields.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
+#include "accelcal/json_text.hpp"
 #include "io/format_error.hpp"
 
 namespace accelcal::io::json_fields {
+
+nlohmann::json parse_document(std::string_view text, const std::string& source) {
+  try {
+    return parse_json_text(text);
+  } catch (const JsonTextError& e) {
+    // The byte offset as line:column.
+    const std::size_t offset = std::min(e.offset(), text.size());
+    std::size_t line = 1;
+    std::size_t line_start = 0;
+    for (std::size_t i = 0; i < offset; ++i) {
+      if (text[i] == '\n') {
+        ++line;
+        line_start = i + 1;
+      }
+    }
+    throw FormatError(source, line, offset - line_start + 1, "invalid JSON: " + e.reason());
+  }
+}
 
 Place Place::key(const std::string& name) const {
   return {source, path.empty() ? "'" + name + "'" : path + ".'" + name + "'"};

@@ -8,8 +8,13 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <string>
+#include <string_view>
 
 namespace accelcal::io::json_fields {
+
+// The JSON document `text` (from file `source`): through accelcal::parse_json_text, so any
+// failure (a syntax error, a number out of range) is an io::FormatError at source:line:column.
+nlohmann::json parse_document(std::string_view text, const std::string& source);
 
 // A field's path and the file it belongs to.
 struct Place {

@@ -11,6 +11,7 @@
 #include <cstring>
 
 #include "io/format_error.hpp"
+#include "io/input_limits.hpp"
 #include "io/whole_file.hpp"
 
 namespace accelcal::io {
@@ -198,8 +199,11 @@ SampleFile parse_samples(std::string_view text, const std::string& source) {
   SampleFile file;
   file.source = source;
   // One exact reservation (counting newlines is ~20x cheaper than parsing).
+  // A data line takes at least 8 bytes ("0 0 0 0\n"), so blank lines (20 MB of newlines) do
+  // not reserve 44 bytes each.
   const std::size_t max_lines =
-      static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
+      std::min(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1,
+               text.size() / 8 + 1);
   file.samples.reserve(max_lines);
   file.lines.reserve(max_lines);
   prefault(file.samples);
@@ -292,10 +296,10 @@ SampleFile parse_samples(std::string_view text, const std::string& source) {
 
 SampleFile read_samples(const std::string& path) {
   if (MappedFile::can_map(path)) {
-    const MappedFile mapped(path);
+    const MappedFile mapped(path, kMaxSampleFileBytes);
     return parse_samples(mapped.text(), path);
   }
-  const std::string content = read_whole_file(path);
+  const std::string content = read_whole_file(path, kMaxSampleFileBytes);
   return parse_samples(content, path == "-" ? "<stdin>" : path);
 }
 

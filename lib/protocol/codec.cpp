@@ -18,9 +18,23 @@ namespace {
 
 using nlohmann::json;
 
+// The protocol's rule: a field without a value is left out, never null. nlohmann writes a
+// non-finite double as null, so an optional number that is not finite (an "unbounded"
+// predicted error) is left out too.
+bool finite(double v) {
+  return std::isfinite(v);
+}
+bool finite(const Vector3& v) {
+  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+}
+template <typename T>
+bool finite(const T&) {
+  return true;
+}
+
 template <typename T>
 void put_optional(json& j, const char* key, const std::optional<T>& value) {
-  if (value)
+  if (value && finite(*value))
     j[key] = *value;
 }
 
@@ -149,7 +163,10 @@ T field(const json& j, const char* cls, const char* key) {
 
 template <typename T>
 std::optional<T> optional_field(const json& j, const char* cls, const char* key) {
-  if (!j.contains(key))
+  // null is read as absent: daemons up to 0.1.0 sent "predicted_error_mg":null for an
+  // unbounded prediction.
+  const auto it = j.find(key);
+  if (it == j.end() || it->is_null())
     return std::nullopt;
   return field<T>(j, cls, key);
 }

@@ -22,6 +22,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The renderer's HTML embeds the plots' data; far below this for any session.
+constexpr std::size_t kMaxReportBytes = std::size_t{64} << 20;
+
 // A private directory under $TMPDIR for the document and the renderer's output, removed with
 // everything in it when the render ends (however it ends).
 class ScratchDirectory {
@@ -128,7 +131,7 @@ void write_report(const nlohmann::ordered_json& document, const fs::path& output
     throw Error(script.string(), "the report renderer failed (exit status " +
                                      std::to_string(status) + "; its message is above)");
   }
-  io::write_file_atomically(output, io::read_whole_file(html_path.string()));
+  io::write_file_atomically(output, io::read_whole_file(html_path.string(), kMaxReportBytes));
 }
 
 }  // namespace accelcal::report

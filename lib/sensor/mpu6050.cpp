@@ -107,9 +107,10 @@ Mpu6050::Mpu6050(I2cBus& bus, const Mpu6050Config& config) : bus_(&bus), config_
   if (gfs >= mr::kGyroRangesDps.size())
     throw Error(where, fmt::format("gyro range {} deg/s: must be 250, 500, 1000 or 2000",
                                    config.gyro_range_dps));
-  if (config.rate_hz < 4 || config.rate_hz > 1000)
-    throw Error(where, fmt::format("rate {} Hz: must be 4..1000 Hz (1 kHz / (1 + SMPLRT_DIV))",
-                                   config.rate_hz));
+  if (config.rate_hz < Mpu6050Config::kMinRateHz || config.rate_hz > Mpu6050Config::kMaxRateHz)
+    throw Error(where,
+                fmt::format("rate {} Hz: must be {}..{} Hz (1 kHz / (1 + SMPLRT_DIV))",
+                            config.rate_hz, Mpu6050Config::kMinRateHz, Mpu6050Config::kMaxRateHz));
   if (config.dlpf_cfg && (*config.dlpf_cfg < 1 || *config.dlpf_cfg > 6))
     throw Error(where, fmt::format("DLPF_CFG {}: must be 1..6 (0 and 7 switch the gyro to 8 kHz, "
                                    "which the accelerometer cannot follow)",

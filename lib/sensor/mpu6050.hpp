@@ -27,6 +27,10 @@
 namespace accelcal::sensor {
 
 struct Mpu6050Config {
+  // The output data rates the driver accepts (1 kHz / (1 + SMPLRT_DIV), SMPLRT_DIV 0..249):
+  // the daemon's configuration reader checks [sensor] rate_hz against these, the one source.
+  static constexpr int kMinRateHz = 4;
+  static constexpr int kMaxRateHz = 1000;
   std::uint8_t address = mpu6050::kAddressAd0Low;
   int rate_hz = 100;         // 4..1000; realised as 1 kHz / (1 + SMPLRT_DIV), see sample_rate_hz()
   int accel_range_g = 2;     // 2, 4, 8, 16

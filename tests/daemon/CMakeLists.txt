@@ -3,7 +3,7 @@
 # with a unique socket; every wait is bounded.
 add_executable(test_daemon daemon_process.cpp test_protocol_session.cpp test_calibration_flow.cpp
                test_robustness.cpp test_ring_watch.cpp test_python_client.cpp
-               test_hostile_input.cpp)
+               test_hostile_input.cpp test_hostile_clients.cpp)
 target_link_libraries(test_daemon PRIVATE accelcal::protocol accelcal::io accelcal::sim
                       accelcal::calib accelcal::sensor accelcal_test_common accelcal_warnings GTest::gtest_main)
 target_compile_definitions(test_daemon PRIVATE
@@ -17,7 +17,7 @@ gtest_discover_tests(test_daemon PROPERTIES LABELS integration TIMEOUT 120
 
 # Unit tests of daemon pieces on real fds (no daemon process).
 add_executable(test_daemon_units test_socket_batch.cpp test_timer_grid.cpp test_server.cpp
-               test_session.cpp)
+               test_session.cpp test_config.cpp)
 target_link_libraries(test_daemon_units PRIVATE accelcald_core accelcal_test_common
                       accelcal_warnings GTest::gtest_main)
 gtest_discover_tests(test_daemon_units PROPERTIES LABELS unit TIMEOUT 60)

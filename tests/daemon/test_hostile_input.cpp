@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 
 #include <cstring>
@@ -19,6 +20,8 @@
 
 namespace accelcal::test {
 namespace {
+
+const RunOptions kCombinedOutput{.stdin_file = {}, .merge_stderr = true, .timeout = 10s};
 
 // The text of a valid stored calibration with 1e400 as its first bias element.
 std::string calibration_with_overflowing_number() {
@@ -84,6 +87,106 @@ TEST(DaemonHostileInput, SighupWithAStoredNumberNoDoubleHoldsKeepsTheDaemonRunni
   EXPECT_FALSE(reloaded->calibrated);
   EXPECT_TRUE(wait_for<protocol::Sample>(c, 5s));  // still streaming
   EXPECT_FALSE(daemon.wait_exit(100ms)) << daemon.log();
+}
+
+// A stored calibration.json that is a directory, a symlink to /dev/zero or a FIFO stopped the
+// start, grew memory without bound, or blocked it for ever: now refused by type, moved aside,
+// and the daemon runs uncalibrated saying why.
+TEST(DaemonHostileInput, SpecialFileAsStoredCalibrationStartsUncalibratedWithANote) {
+  for (const std::string kind : {"directory", "symlink to /dev/zero", "FIFO"}) {
+    SCOPED_TRACE(kind);
+    TempDir dir;
+    const auto stored = dir.path() / "state" / "calibration.json";
+    std::filesystem::create_directories(dir.path() / "state");
+    if (kind == "directory")
+      std::filesystem::create_directory(stored);
+    else if (kind == "FIFO")
+      ASSERT_EQ(::mkfifo(stored.c_str(), 0600), 0);
+    else
+      std::filesystem::create_symlink("/dev/zero", stored);
+    DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
+    ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+    auto c = daemon.connect();
+    c.send_line("?STATUS;\n");
+    const auto status = wait_for<protocol::Status>(c, 5s);
+    ASSERT_TRUE(status) << daemon.log();
+    EXPECT_FALSE(status->calibrated);
+    ASSERT_TRUE(status->calibration_note) << daemon.log();
+    EXPECT_NE(status->calibration_note->find("not a regular file"), std::string::npos)
+        << *status->calibration_note;
+    EXPECT_FALSE(std::filesystem::exists(std::filesystem::symlink_status(stored)));
+  }
+}
+
+TEST(DaemonHostileInput, StaleTemporaryFromACrashedSaveIsRemovedAtStart) {
+  TempDir dir;
+  std::filesystem::create_directories(dir.path() / "state");
+  const auto stale = dir.path() / "state" / ".calibration.json.tmp-Q1w2E3";
+  spit(stale, "{ half written");
+  DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  EXPECT_FALSE(std::filesystem::exists(stale));
+}
+
+// A calibration without sensor or quality (hand-written, or from another tool): STATUS must not
+// carry "predicted_error_mg":null, accelctl watch must work, and the daemon's own ?CALIBRATION;
+// reply must load again.
+TEST(DaemonHostileInput, CalibrationWithoutSensorOrQualityIsServedWithoutNull) {
+  TempDir dir;
+  std::filesystem::create_directories(dir.path() / "state");
+  spit(dir.path() / "state" / "calibration.json",
+       R"({"format":"accelcal-calibration","version":1,"model":"full","input_units":"g",
+           "gravity_mps2":9.80665,"matrix":[[9.8,0,0],[0,9.8,0],[0,0,9.8]],
+           "bias":[0.01,0,0]})");
+  DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  auto c = daemon.connect();
+  c.send_line("?STATUS;\n");
+  std::optional<std::string> line;
+  for (int i = 0; i < 20 && !(line && line->find("\"STATUS\"") != std::string::npos); ++i)
+    line = c.read_line(5s);
+  ASSERT_TRUE(line) << daemon.log();
+  EXPECT_EQ(line->find("null"), std::string::npos) << *line;
+  EXPECT_NE(line->find("\"calibrated\":true"), std::string::npos) << *line;
+  const std::string sock = daemon.socket_path().string();
+  const auto watch =
+      run_program({ACCELCTL_PATH, "--socket", sock, "watch", "--count", "3"}, kCombinedOutput);
+  EXPECT_EQ(watch.exit_code, 0) << watch.out;
+  c.send_line("?CALIBRATION;\n");
+  const auto info = wait_for<protocol::CalibrationInfo>(c, 5s);
+  ASSERT_TRUE(info) << daemon.log();
+  EXPECT_NO_THROW(io::calibration_from_json(info->calibration, "reply")) << info->calibration;
+}
+
+// --check-config fails wherever a start would.
+TEST(DaemonHostileInput, CheckConfigFailsWhereAStartWould) {
+  TempDir dir;
+  const auto check = [&](const std::vector<std::string>& extra) {
+    std::vector<std::string> args{ACCELCALD_PATH, "--check-config"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return run_program(args, kCombinedOutput);
+  };
+  const auto path = dir.path() / "c.toml";
+  spit(path, "[socket]\ngroup = \"accelcal-no-such-group\"\n");
+  auto r = check({"--config", path.string()});
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find(path.string() + ":2:9: [socket] group"), std::string::npos) << r.out;
+  spit(path, "[sensor]\nkind = \"sim\"\n[sim]\ntruth = \"/nonexistent/truth.json\"\n");
+  r = check({"--config", path.string()});
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find(path.string() + ":4:9: [sim] truth"), std::string::npos) << r.out;
+  for (const std::string& special : {dir.path().string(), std::string("/dev/zero")}) {
+    r = check({"--config", special});
+    EXPECT_EQ(r.exit_code, 2) << r.out;
+    EXPECT_NE(r.out.find("not a regular file"), std::string::npos) << r.out;
+  }
+  r = check({"-o", "sensor.rate_hz=3"});
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("override 'sensor.rate_hz=3'"), std::string::npos) << r.out;
+  spit(path, "[gpio.button]\nline = 17\nbias = \"sideways\"\n");
+  r = check({"--config", path.string()});
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find(path.string() + ":3:8"), std::string::npos) << r.out;
 }
 
 // A stand-in for accelcald on a Unix socket: greets, then answers every line with `reply`.

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "accelcal/error.hpp"
 #include "protocol/binary_sample.hpp"
@@ -142,6 +144,33 @@ TEST(BinarySample, RecordMatchesTheDocumentedLayout) {
   EXPECT_FLOAT_EQ(static_cast<float>(*back->temp_c), 31.25f);
   bytes[0] = std::byte{'{'};
   EXPECT_FALSE(from_binary(bytes));
+}
+
+TEST(Codec, UnboundedPredictedErrorIsLeftOutNeverNull) {
+  // A calibration without quality.predicted_rms_error_mg is "unbounded" (+inf): STATUS carried
+  // "predicted_error_mg":null, against the protocol's rule.
+  Status st;
+  st.predicted_error_mg = std::numeric_limits<double>::infinity();
+  const std::string line = encode(st);
+  EXPECT_EQ(line.find("null"), std::string::npos) << line;
+  EXPECT_EQ(line.find("predicted_error_mg"), std::string::npos) << line;
+  CalProgress p;
+  p.predicted_error_mg = std::nan("");
+  p.gravity = Vector3{0.0, std::numeric_limits<double>::infinity(), 1.0};
+  const std::string progress = encode(p);
+  EXPECT_EQ(progress.find("null"), std::string::npos) << progress;
+  EXPECT_EQ(progress.find("gravity"), std::string::npos) << progress;
+}
+
+TEST(Codec, NullOptionalFromAnOlderDaemonDecodesAsAbsent) {
+  // What daemons up to 0.1.0 sent; accelctl watch failed on it ("wrong type (null)").
+  const auto m = decode(
+      R"({"class":"STATUS","state":"idle","sensor":"ok","sensor_kind":"sim","calibrated":true,)"
+      R"("rate_hz":100,"samples":1,"sensor_errors":0,"sensor_resets":0,"clients":1,)"
+      R"("predicted_error_mg":null})");
+  ASSERT_TRUE(std::holds_alternative<Status>(m));
+  EXPECT_FALSE(std::get<Status>(m).predicted_error_mg.has_value());
+  EXPECT_THROW(decode(R"({"class":"STATUS","state":null})"), Error);  // required: still refused
 }
 
 TEST(Codec, DecodeOfANumberNoDoubleHoldsIsTheProjectsError) {

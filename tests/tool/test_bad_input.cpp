@@ -1,6 +1,9 @@
 // Every bad input of issue 2 through the real binary: exit 2 with a message naming the file and
 // the line and column (or the field), exit 3 with the reason when no calibration is acceptable.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <filesystem>
 
 #include "io/calibration_json.hpp"
 #include "run_tool.hpp"
@@ -138,6 +141,73 @@ TEST(ToolBadInput, ApplyWithACorruptCalibrationNamesTheField) {
       s.run({"apply", "--calibration", (s / "cal.json").string(), (s / "in.csv").string()});
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find((s / "cal.json").string() + ": field 'bias'"), std::string::npos) << r.err;
+}
+
+TEST(ToolBadInput, SpecialFilesAreRefusedByTypeWithExit2) {
+  Scratch s;
+  ToolRun r = s.run({"solve", "/dev/zero"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("/dev/zero: is a character device, not a regular file"), std::string::npos)
+      << r.err;
+  const auto fifo = s / "fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  r = s.run({"solve", fifo.string()});  // would block for ever if opened for reading
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("is a FIFO"), std::string::npos) << r.err;
+  spit(s / "in.csv", session(s));
+  r = s.run({"apply", "--calibration", "/dev/zero", (s / "in.csv").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  r = s.run({"simulate", "--poses", s.path().string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("is a directory"), std::string::npos) << r.err;
+}
+
+TEST(ToolBadInput, InputsBeyondTheirLimitAreRefusedWithExit2NamingTheLimit) {
+  Scratch s;
+  // Sparse files: the size is what counts, nothing is read.
+  const auto big = s / "big.csv";
+  spit(big, "");
+  std::filesystem::resize_file(big, (std::uintmax_t{256} << 20) + 1);
+  ToolRun r = s.run({"solve", big.string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("larger than the limit of 268435456 bytes"), std::string::npos) << r.err;
+  r = s.run({"solve", "-"}, big.string());
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("<stdin>: larger than the limit of 268435456 bytes"), std::string::npos)
+      << r.err;
+  const auto poses = s / "poses.txt";
+  spit(poses, "");
+  std::filesystem::resize_file(poses, (std::uintmax_t{1} << 20) + 1);
+  r = s.run({"simulate", "--poses", poses.string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("larger than the limit of 1048576 bytes"), std::string::npos) << r.err;
+}
+
+TEST(ToolBadInput, SimulateDurationIsBounded) {
+  Scratch s;
+  ToolRun r = s.run({"simulate", "--hold", "1e9"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--hold: expected (0, 3600] s"), std::string::npos) << r.err;
+  r = s.run({"simulate", "--poses", "10000", "--hold", "3600", "--rate", "1000"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("exceed the limit of 10000000 per run"), std::string::npos) << r.err;
+  spit(s / "poses.txt", "0 0 1 5000\n");
+  r = s.run({"simulate", "--poses", (s / "poses.txt").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find(":1:1: hold time must be in (0, 3600] s"), std::string::npos) << r.err;
+}
+
+TEST(ToolBadInput, ApplyLeavesOutAndCountsReadingsWhoseCorrectionIsNotFinite) {
+  Scratch s;
+  spit(s / "cal.json", io::calibration_to_text(Calibration::nominal(InputUnits::kG)));
+  spit(s / "in.csv", "t,ax,ay,az\n0.00,0,0,1\n0.01,1e308,0,1\n0.02,0,0,1\n");
+  const ToolRun r =
+      s.run({"apply", "--calibration", (s / "cal.json").string(), (s / "in.csv").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find((s / "in.csv").string() + ":3: 1 of 3 samples left out"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.out.find("inf"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("0.02"), std::string::npos) << "the good samples are written: " << r.out;
 }
 
 }  // namespace

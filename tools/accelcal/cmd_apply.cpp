@@ -63,17 +63,33 @@ int run_apply(const ApplyArgs& a) {
   wopt.comment = "corrected with " + a.calibration + " (a = M (p - b), m/s^2" +
                  (rates.empty() ? ")" : "; w = Mg (r - bg), rad/s)");
   io::SampleWriter writer(out, wopt);
+  // Every number written is finite: a reading whose correction overflows (1e300 in a file) is
+  // left out and counted, and the run then ends as bad input naming the first such line.
+  std::size_t refused = 0;
+  std::size_t first_refused_line = 0;
   for (std::size_t i = 0; i < in.file.samples.size(); ++i) {
     Sample& s = in.file.samples[i];
     s.v = corrector.apply(s.v, s.temp_c);
+    const Eigen::Vector3d w = rates.empty() ? Eigen::Vector3d::Zero() : gyro->apply(rates[i]);
+    if (!s.v.allFinite() || !w.allFinite()) {
+      if (refused++ == 0)
+        first_refused_line = i < in.file.lines.size() ? in.file.lines[i] : 0;
+      continue;
+    }
     if (rates.empty())
       writer.write(s);
     else
-      writer.write(s, gyro->apply(rates[i]));
+      writer.write(s, w);
   }
   writer.flush();
   if (!out)
     throw SystemError(a.output.empty() ? "<stdout>" : a.output, "cannot write", errno);
+  if (refused > 0) {
+    throw io::FormatError(in.file.source, first_refused_line, 0,
+                          fmt::format("{} of {} samples left out: their corrected values are not "
+                                      "finite (a reading far outside the sensor's range)",
+                                      refused, in.file.samples.size()));
+  }
   return kExitOk;
 }
 

@@ -10,6 +10,7 @@
 #include "io/atomic_file.hpp"
 #include "io/calibration_file.hpp"
 #include "io/format_error.hpp"
+#include "io/input_limits.hpp"
 #include "io/whole_file.hpp"
 #include "report/report_document.hpp"
 #include "report/report_renderer.hpp"
@@ -34,7 +35,8 @@ int run_report(const ReportArgs& a) {
   in.calibration = io::load_calibration(a.calibration);
   in.calibration_source = a.calibration;
   // Already validated by load_calibration; read again for the sections it does not model.
-  in.calibration_json = parse_json_text(io::read_whole_file(a.calibration));
+  in.calibration_json =
+      parse_json_text(io::read_whole_file(a.calibration, io::kMaxCalibrationFileBytes));
   for (const std::string& path : a.recordings)
     in.recordings.push_back(io::read_samples(path));
   for (const std::string& path : a.history) {

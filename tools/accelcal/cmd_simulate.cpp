@@ -13,6 +13,7 @@
 #include "command.hpp"
 #include "io/calibration_file.hpp"
 #include "io/format_error.hpp"
+#include "io/input_limits.hpp"
 #include "io/sample_writer.hpp"
 #include "io/utc_time.hpp"
 #include "io/whole_file.hpp"
@@ -20,6 +21,13 @@
 
 namespace accelcal::tool {
 namespace {
+
+// Bounds on what one run may simulate (docs/security.md): a hold or turn of at most an hour
+// and at most 10 million samples in all (~0.5 GB of text), so `--hold 1e9` is refused at once
+// instead of running for ever.
+constexpr double kMaxHoldS = 3600.0;
+constexpr double kMaxTurnS = 3600.0;
+constexpr double kMaxSimulatedSamples = 1e7;
 
 struct SimulateArgs {
   std::uint64_t seed = 1;
@@ -50,7 +58,7 @@ struct SimulateArgs {
 
 // "x y z [hold_s]" per line, '#' comments: the caller's own poses.
 std::vector<sim::Pose> read_pose_file(const std::string& path, double hold_s, double turn_s) {
-  const std::string text = io::read_whole_file(path);
+  const std::string text = io::read_whole_file(path, io::kMaxPoseScriptBytes);
   std::istringstream lines(text);
   std::string line;
   std::vector<sim::Pose> poses;
@@ -80,8 +88,8 @@ std::vector<sim::Pose> read_pose_file(const std::string& path, double hold_s, do
     const Eigen::Vector3d up(v[0], v[1], v[2]);
     if (!(up.norm() > 0.0))
       throw io::FormatError(path, n, 1, "a pose direction cannot be zero");
-    if (v.size() == 4 && !(v[3] > 0.0))
-      throw io::FormatError(path, n, 1, "hold time must be positive");
+    if (v.size() == 4 && !(v[3] > 0.0 && v[3] <= kMaxHoldS))
+      throw io::FormatError(path, n, 1, fmt::format("hold time must be in (0, {:g}] s", kMaxHoldS));
     poses.push_back({up.normalized(), v.size() == 4 ? v[3] : hold_s, turn_s});
   }
   if (poses.empty())
@@ -108,8 +116,10 @@ void check_ranges(const SimulateArgs& a) {
   };
   if (!(a.rate_hz >= 1.0 && a.rate_hz <= 100000.0))
     bad("--rate", "expected 1 to 100000 Hz");
-  if (!(a.hold_s > 0.0) || !(a.turn_s > 0.0))
-    bad("--hold/--turn", "must be positive");
+  if (!(a.hold_s > 0.0 && a.hold_s <= kMaxHoldS))
+    bad("--hold", fmt::format("expected (0, {:g}] s", kMaxHoldS));
+  if (!(a.turn_s > 0.0 && a.turn_s <= kMaxTurnS))
+    bad("--turn", fmt::format("expected (0, {:g}] s", kMaxTurnS));
   if (!(a.noise_mg >= 0.0))
     bad("--noise-mg", "must be >= 0");
   if (!(a.jolt_probability >= 0.0 && a.jolt_probability <= 1.0))
@@ -151,6 +161,15 @@ int run_simulate(const SimulateArgs& a) {
   const InputUnits units = parse_units(a.units);
   sim::OperatorScript script;
   script.poses = make_poses(a);
+  double total_s = 0.0;
+  for (const sim::Pose& pose : script.poses)
+    total_s += pose.hold_s + pose.turn_s;
+  if (total_s * a.rate_hz > kMaxSimulatedSamples) {
+    throw io::FormatError(
+        "--poses/--hold/--turn/--rate", "",
+        fmt::format("{:.3g} samples ({:.0f} s at {:g} Hz) exceed the limit of {:.0f} per run",
+                    total_s * a.rate_hz, total_s, a.rate_hz, kMaxSimulatedSamples));
+  }
   script.seed = a.seed;
   script.motion = a.hand_held ? sim::MotionOptions::hand_held() : sim::MotionOptions::table();
   if (a.tremor_mg > 0.0)
