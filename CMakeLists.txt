@@ -17,6 +17,7 @@ option(ACCELCAL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(ACCELCAL_WERROR "Treat warnings as errors (developers and CI)" OFF)
 # The daemon batches its client writes through io_uring (daemon/socket_batch.hpp) and falls back
 # to sendmsg at run time; OFF builds the sendmsg path only (no liburing needed).
+option(ACCELCAL_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang; tools/ci/fuzz.sh)" OFF)
 option(ACCELCAL_WITH_IO_URING "Batch the daemon's client writes with io_uring (liburing)" ON)
 
 include(GNUInstallDirs)
@@ -55,7 +56,7 @@ set(ACCELCAL_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
 # The build is declared: every source file is named in its own folder's CMakeLists.txt. A file
 # no list names would silently not be built (a new test that never runs), so that is an error.
 file(GLOB_RECURSE _accelcal_sources RELATIVE ${PROJECT_SOURCE_DIR}
-     lib/*.cpp daemon/*.cpp tools/*.cpp tests/*.cpp bench/*.cpp)
+     lib/*.cpp daemon/*.cpp tools/*.cpp tests/*.cpp bench/*.cpp fuzz/*.cpp)
 foreach(_source IN LISTS _accelcal_sources)
   get_filename_component(_dir ${_source} DIRECTORY)
   get_filename_component(_name ${_source} NAME)
@@ -77,6 +78,9 @@ if(ACCELCAL_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+if(ACCELCAL_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 if(ACCELCAL_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

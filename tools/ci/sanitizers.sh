@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# AddressSanitizer + UndefinedBehaviorSanitizer build of the daemon and its integration tests
+# only (targets accelcald, accelctl, test_daemon, test_daemon_units), in its own build
+# directory, then those tests run: the hostile-client test (tests/daemon/test_hostile_clients)
+# among them. Any sanitizer report aborts the daemon or the test, which fails the stage.
+#
+# Usage: tools/ci/sanitizers.sh [--build-dir DIR] [gtest arguments, e.g. --gtest_filter=...]
+set -euo pipefail
+here=$(cd "$(dirname "$0")/../.." && pwd)
+build=$here/build-asan
+if [[ "${1:-}" == "--build-dir" ]]; then build=$2; shift 2; fi
+launcher=()
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+start=$SECONDS
+mkdir -p "$build"
+# -O1: sanitizer builds are slow enough to compile; frames kept for readable reports.
+cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DACCELCAL_WERROR=ON \
+  "${launcher[@]}" -DACCELCAL_BUILD_BENCHMARKS=OFF \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" \
+  -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
+  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+  >"$build/configure.log" 2>&1 || { cat "$build/configure.log"; exit 1; }
+nice cmake --build "$build" -j"${ACCELCAL_JOBS:-2}" \
+  --target accelcald accelctl test_daemon test_daemon_units
+echo "sanitizers: built in $((SECONDS - start)) s"
+# The daemon inherits these from the tests that start it; abort makes any report a failure
+# the test sees (the daemon exits, the test's checks fail).
+# Reports also go to files (one per process), so a report from a daemon the tests started
+# (at any time, its exit's leak check too) fails the stage even where no test check saw it.
+reports=$build/sanitizer-reports
+rm -rf "$reports" && mkdir -p "$reports"
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1:log_path=$reports/asan
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:log_path=$reports/ubsan
+# Every test of the two programs (whatever suites they hold), test_daemon in two shards side by
+# side (its tests wait on the daemon more than they compute).
+shards=${ACCELCAL_JOBS:-2}
+pids=()
+for ((i = 0; i < shards; ++i)); do
+  GTEST_TOTAL_SHARDS=$shards GTEST_SHARD_INDEX=$i "$build/tests/daemon/test_daemon" "$@" \
+    >"$build/test_daemon.$i.log" 2>&1 &
+  pids+=($!)
+done
+status=0
+"$build/tests/daemon/test_daemon_units" "$@" >"$build/test_daemon_units.log" 2>&1 || status=1
+for pid in "${pids[@]}"; do wait "$pid" || status=1; done
+for log in "$build"/test_daemon_units.log "$build"/test_daemon.*.log; do
+  if grep -q "FAILED\|ERROR: AddressSanitizer\|runtime error:" "$log"; then
+    status=1
+    cat "$log"
+  else
+    grep -E "^\[  PASSED  \]" "$log" | sed "s|^|sanitizers: $(basename "$log"): |"
+  fi
+done
+if compgen -G "$reports/*" >/dev/null; then
+  status=1
+  echo "sanitizers: FAIL: reports in $reports:" >&2
+  head -60 "$reports"/* >&2
+fi
+echo "sanitizers: done in $((SECONDS - start)) s"
+exit $status
