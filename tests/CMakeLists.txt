@@ -16,3 +16,5 @@ add_subdirectory(sim)
 add_subdirectory(solver)
 add_subdirectory(tool)
 add_subdirectory(vm)
+# After vm: the boot test uses its feeder and its ACCELCAL_VM_TESTS switch.
+add_subdirectory(boot)

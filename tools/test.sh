@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The test command: installs what is needed, builds everything, runs every test (unit,
-# integration against the real daemon, and the QEMU real-kernel tests, label `vm`).
+# integration against the real daemon, and the QEMU real-kernel tests, label `vm`). Not the
+# systemd boot test (label `boot`: it builds a Debian image on its first run and boots it
+# twice, minutes more): tools/ci/boot-test.sh runs it, as CI does.
 # Usage: tools/test.sh [--build-dir DIR] [ctest arguments...]
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -14,4 +16,4 @@ cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DACCELC
   "${launcher[@]}"
 cmake --build "$build" -j "$(nproc)"
 cd "$build"
-ctest --output-on-failure -j "$(nproc)" "$@"
+ctest --output-on-failure -j "$(nproc)" -LE boot "$@"

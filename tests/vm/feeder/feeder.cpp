@@ -6,6 +6,8 @@
 //     bits, defaults after DEVICE_RESET) is written back;
 //   - every new sample is written as one 15-byte block from INT_STATUS (DATA_RDY set), atomic
 //     against the daemon's block read.
+// With --data-ready (a gpio-sim line's sysfs `pull` file) each new sample also pulses that
+// line high and low again, as the chip's INT pin does (active high, INT_PIN_CFG defaults).
 // Signals: SIGUSR1 starts the operator's poses; SIGUSR2 makes the chip vanish (every register
 // 0, WHO_AM_I included, as a bus without the chip reads) and, sent again, come back at its
 // power-on defaults; SIGTERM stops. The true error is written to --truth as calibration JSON.
@@ -15,13 +17,17 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include <fcntl.h>
 #include <unistd.h>
 #include <array>
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <memory>
+#include <stdexcept>
+#include <string_view>
 #include <utility>
 
 #include "io/calibration_json.hpp"
@@ -68,6 +74,44 @@ struct Options {
   double noise_g = 0.0035;
   double tick_ms = 10.0;
   std::string truth_path;
+  std::string data_ready_path;
+};
+
+// The data-ready output: a gpio-sim input line driven through its sysfs `pull` attribute.
+class DataReadyPin {
+ public:
+  explicit DataReadyPin(const std::string& path) {
+    if (path.empty())
+      return;
+    fd_ = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd_ < 0)
+      throw std::runtime_error(fmt::format("--data-ready {}: {}", path, std::strerror(errno)));
+  }
+  DataReadyPin(const DataReadyPin&) = delete;
+  DataReadyPin& operator=(const DataReadyPin&) = delete;
+  ~DataReadyPin() {
+    if (fd_ >= 0)
+      ::close(fd_);
+  }
+
+  // A rising edge (the daemon reads on it), then low again for the next one.
+  void pulse() {
+    if (fd_ < 0)
+      return;
+    set("pull-up");
+    set("pull-down");
+  }
+
+ private:
+  void set(std::string_view level) {
+    if (::pwrite(fd_, level.data(), level.size(), 0) < 0 && !reported_) {
+      reported_ = true;
+      fmt::print(stderr, "feeder: data-ready line: {}\n", std::strerror(errno));
+    }
+  }
+
+  int fd_ = -1;
+  bool reported_ = false;
 };
 
 std::shared_ptr<sim::Operator> resting_operator() {
@@ -94,7 +138,8 @@ class Feeder {
       : options_(o),
         truth_(sim::random_mpu6050_error(o.seed)),
         chip_(sensor::monotonic_now_ns, physics(resting_operator()),
-              {.bus_name = o.bus, .address = static_cast<std::uint8_t>(o.address)}) {
+              {.bus_name = o.bus, .address = static_cast<std::uint8_t>(o.address)}),
+        data_ready_(o.data_ready_path) {
     last_.fill(-1);
   }
 
@@ -173,6 +218,7 @@ class Feeder {
       if (const int r = stub_.write_block(kIntStatus, data); r < 0)
         return bus_failed(r);
       published_ = produced;
+      data_ready_.pulse();
     }
   }
 
@@ -230,6 +276,7 @@ class Feeder {
   std::array<int, 256> last_{};
   std::uint64_t published_ = 0;
   bool lost_ = false;
+  DataReadyPin data_ready_;
 };
 
 }  // namespace
@@ -246,6 +293,8 @@ int main(int argc, char** argv) {
   app.add_option("--noise-g", o.noise_g, "white noise per sample per axis (g)");
   app.add_option("--tick-ms", o.tick_ms, "mirror period");
   app.add_option("--truth", o.truth_path, "write the true calibration (JSON) here");
+  app.add_option("--data-ready", o.data_ready_path,
+                 "pulse this gpio-sim line's sysfs pull file on each sample");
   CLI11_PARSE(app, argc, argv);
 
   struct sigaction sa {};
