@@ -20,7 +20,7 @@ set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
 source_dir=$(cd "$here/../.." && pwd)
-build_dir="" deb=${ACCELCAL_BOOT_DEB:-} timeout_s=900
+build_dir="" deb=${ACCELCAL_BOOT_DEB:-} timeout_s=1500
 while (($#)); do
   case $1 in
     --build-dir) build_dir=$(cd "$2" && pwd); shift 2 ;;

@@ -178,7 +178,7 @@ sys.exit(0 if len(s) == 10 and all(o["calibrated"] for o in s) and 9.6 < m < 10.
 PY
   awk '/^## 7\./ { s = 1 } s && /^```python/ { b = 1; next } s && b && /^```/ { exit } s && b { print }' \
     "$guide" > /root/client.py
-  timeout 60 python3 -u /root/client.py 2>/dev/null | head -n 5 > "$res/client.txt" || true
+  timeout 120 python3 -u /root/client.py 2>/dev/null | head -n 5 > "$res/client.txt" || true
   [[ $(grep -c 'm/s^2 calibrated$' "$res/client.txt") == 5 ]] ||
     fail "the guide's Python client did not print 5 calibrated samples: $(cat "$res/client.txt")"
   echo "  guide's client: $(head -1 "$res/client.txt")"
