@@ -171,6 +171,16 @@ void Daemon::load_stored_calibration() {
         fmt::format("stored calibration {} is in units \"{}\"; the daemon needs \"g\"",
                     store_->current_path().string(), to_string(loaded.calibration->input_units));
     loaded.calibration.reset();
+  } else if (loaded.calibration && loaded.calibration->sensor.range_g > 0 &&
+             loaded.calibration->sensor.range_g != config_.sensor.range_g) {
+    // The chip's offsets and sensitivities are trimmed per range: another range's calibration
+    // does not correct this one (kept on disk for when the range is set back).
+    calibration_note_ = fmt::format(
+        "stored calibration {} was made at +-{} g; the sensor runs at +-{} g ([sensor] "
+        "range_g): calibrate again at this range",
+        store_->current_path().string(), loaded.calibration->sensor.range_g,
+        config_.sensor.range_g);
+    loaded.calibration.reset();
   }
   if (calibration_note_)
     report(*calibration_note_ + "; running uncalibrated");

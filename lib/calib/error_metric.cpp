@@ -2,19 +2,25 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <limits>
 
 #include "calib/next_best.hpp"
 
 namespace accelcal::calib {
 
 double achieved_rms_error_mg(const Calibration& solved, const Calibration& truth) {
-  // The reading per m/s^2 of true specific force: inverting a = M_t (p - b_t).
-  const Eigen::Matrix3d reading_per_mps2 = truth.matrix.inverse();
+  return achieved_rms_error_mg(solved, truth, std::numeric_limits<double>::quiet_NaN());
+}
+
+double achieved_rms_error_mg(const Calibration& solved, const Calibration& truth, double temp_c) {
+  // The reading per m/s^2 of true specific force: inverting a = M_t(T) (p - b_t(T)).
+  const Eigen::Matrix3d reading_per_mps2 = truth.matrix_at(temp_c).inverse();
+  const Eigen::Vector3d bias = truth.bias_at(temp_c);
   const std::vector<Eigen::Vector3d> directions = fibonacci_sphere(kErrorMetricDirections);
   double sum_sq = 0.0;
   for (const Eigen::Vector3d& u : directions) {
     const Eigen::Vector3d a = truth.gravity_mps2 * u;
-    sum_sq += (solved.apply(reading_per_mps2 * a + truth.bias) - a).squaredNorm();
+    sum_sq += (solved.apply(reading_per_mps2 * a + bias, temp_c) - a).squaredNorm();
   }
   return 1000.0 * std::sqrt(sum_sq / static_cast<double>(directions.size())) / truth.gravity_mps2;
 }

@@ -26,5 +26,8 @@ inline constexpr int kErrorMetricDirections = 2000;
 // Both calibrations must correct readings in the same input units (the truth's gravity sets
 // g); an identity `solved` (Calibration::nominal) gives the uncorrected error.
 double achieved_rms_error_mg(const Calibration& solved, const Calibration& truth);
+// The same at temperature temp_c: the truth's reading at temp_c (its temperature terms, if any)
+// corrected by `solved` at temp_c (Calibration::apply(p, T)).
+double achieved_rms_error_mg(const Calibration& solved, const Calibration& truth, double temp_c);
 
 }  // namespace accelcal::calib

@@ -7,13 +7,13 @@
 
 namespace accelcal::calib {
 
-double norm_residual(const ParamVector& theta, const Eigen::Vector3d& q) {
-  return (n_matrix(theta) * (q - beta_vector(theta))).norm() - 1.0;
+double norm_residual(const ParamVector& theta, const Eigen::Vector3d& q, double dt) {
+  return corrected(theta, q, dt).norm() - 1.0;
 }
 
 double residual_sigma(const ParamVector& theta, const Hold& h) {
-  const Eigen::Matrix3d n = n_matrix(theta);
-  const Eigen::Vector3d a = n * (h.q - beta_vector(theta));
+  const Eigen::Matrix3d n = scaled_n(theta, h.dt);
+  const Eigen::Vector3d a = corrected(theta, h.q, h.dt);
   const double norm = a.norm();
   if (!(norm > 0.0))
     return kMinResidualSigma;
@@ -26,8 +26,8 @@ namespace {
 // Gradient of hold i's residual over the free parameters, divided by sigma.
 Eigen::VectorXd weighted_row(const ParamVector& theta, const Hold& h, double sigma,
                              const std::vector<int>& free) {
-  const Eigen::Vector3d d = n_matrix(theta) * (h.q - beta_vector(theta));
-  const ParamVector grad = norm_residual_gradient(theta, d.normalized());
+  const Eigen::Vector3d d = corrected(theta, h.q, h.dt);
+  const ParamVector grad = norm_residual_gradient(theta, d.normalized(), h.dt);
   Eigen::VectorXd row(static_cast<Eigen::Index>(free.size()));
   for (std::size_t j = 0; j < free.size(); ++j)
     row(static_cast<Eigen::Index>(j)) = grad(free[j]) / sigma;
@@ -71,7 +71,7 @@ HoldStatistics measure_holds(const ParamVector& theta, const std::vector<Hold>& 
   Eigen::MatrixXd info = Eigen::MatrixXd::Zero(k, k);
   std::size_t active = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    st.residual[i] = norm_residual(theta, holds[i].q);
+    st.residual[i] = norm_residual(theta, holds[i].q, holds[i].dt);
     st.sigma[i] = residual_sigma(theta, holds[i]);
     rows[i] = weighted_row(theta, holds[i], st.sigma[i], free);
     if (holds[i].active) {
@@ -119,7 +119,7 @@ std::size_t count_distinct(const ParamVector& theta, const std::vector<Hold>& ho
   for (const auto& h : holds) {
     if (!h.active)
       continue;
-    const Eigen::Vector3d u = (n_matrix(theta) * (h.q - beta_vector(theta))).normalized();
+    const Eigen::Vector3d u = corrected(theta, h.q, h.dt).normalized();
     const bool known = std::any_of(centres.begin(), centres.end(),
                                    [&](const Eigen::Vector3d& c) { return c.dot(u) >= cos_limit; });
     if (!known)

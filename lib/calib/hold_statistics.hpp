@@ -18,16 +18,17 @@ struct Hold {
   std::size_t input_index = 0;                         // into the caller's orientations
   Eigen::Vector3d q = Eigen::Vector3d::Zero();         // normalised mean (g)
   Eigen::Vector3d mean_var = Eigen::Vector3d::Zero();  // variance of the mean per axis (g^2)
+  double dt = 0.0;  // temperature - T0 (C); 0 without temperature terms
   bool active = true;
   std::string reject_reason;
 };
 
 inline constexpr double kMinResidualSigma = 1e-6;  // g: guards a hold with zero variance
 
-// |N (q - beta)| - 1 (g).
-double norm_residual(const ParamVector& theta, const Eigen::Vector3d& q);
+// |D N (q - beta - gamma dt)| - 1 (g).
+double norm_residual(const ParamVector& theta, const Eigen::Vector3d& q, double dt = 0.0);
 // Standard deviation (g) of that residual from the hold's own noise: sqrt(n^T diag(var) n),
-// n = N^T u with u the corrected direction.
+// n = (D N)^T u with u the corrected direction.
 double residual_sigma(const ParamVector& theta, const Hold& h);
 
 // Fisher information of the active holds' residuals (weights 1 / sigma[i]^2) over the free

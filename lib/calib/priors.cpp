@@ -18,8 +18,11 @@ void require_positive(double v, const char* field) {
 void validate(const Priors& priors) {
   require_positive(priors.sensitivity_tolerance, "sensitivity_tolerance");
   require_positive(priors.cross_axis_tolerance, "cross_axis_tolerance");
-  for (int k = 0; k < 3; ++k)
+  for (int k = 0; k < 3; ++k) {
     require_positive(priors.offset_tolerance_mg(k), "offset_tolerance_mg");
+    require_positive(priors.offset_drift_tolerance_mg_per_c(k), "offset_drift_tolerance_mg_per_c");
+  }
+  require_positive(priors.scale_drift_tolerance_per_c, "scale_drift_tolerance_per_c");
   if (!(priors.sigma_per_tolerance >= 1.0) || !std::isfinite(priors.sigma_per_tolerance))
     throw Error("SolverOptions.priors.sigma_per_tolerance",
                 "must be >= 1 (a tolerance is at least one standard deviation), got " +
@@ -34,6 +37,9 @@ PriorTerms datasheet_prior(const Priors& priors, bool with_offset_prior) {
           1.0 / (r == c ? priors.sensitivity_std() : priors.cross_axis_std());
     if (with_offset_prior)
       p.inv_std(kBetaIndex + r) = 1000.0 / priors.offset_std_mg()(r);
+    // The drift in g per C is known from the datasheet once the scale is, even in raw units.
+    p.inv_std(kGammaIndex + r) = 1000.0 / priors.offset_drift_std_mg_per_c()(r);
+    p.inv_std(kKIndex + r) = 1.0 / priors.scale_drift_std_per_c();
   }
   return p;
 }

@@ -1,6 +1,7 @@
 // The datasheet priors of Model::kAuto in the solver's internal parameters (model_params.hpp):
 // N ~ identity (sensitivity and cross-axis tolerances, relative to the nominal sensitivity),
-// beta ~ 0 (zero-g offset tolerance in g). Raw units have no known zero, so no offset prior.
+// beta ~ 0 (zero-g offset tolerance in g), gamma ~ 0 and k ~ 0 (the drift tolerances, g per C
+// and per C). Raw units have no known zero, so no offset prior (the drift priors stay).
 #pragma once
 
 #include "calib/model_params.hpp"

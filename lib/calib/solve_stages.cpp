@@ -25,9 +25,9 @@ ParamVector nominal_theta() {
   return make_theta(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero());
 }
 
-// Keeps only what the model estimates: the rest at identity / zero.
+// Keeps only what the model estimates (without drift): the rest at identity / zero.
 ParamVector project(const ParamVector& theta, Model model) {
-  const auto free = free_parameters(model);
+  const auto free = free_parameters(model, false);
   ParamVector nominal = nominal_theta();
   for (int j = 0; j < kNumParams; ++j) {
     if (free[static_cast<std::size_t>(j)])
@@ -73,19 +73,22 @@ void validate(const SolverOptions& o) {
                 "must be >= 0 (0 = infer), got " + std::to_string(o.counts_per_g));
   if (!(o.huber_sigmas > 0.0) || !(o.reject_sigmas > 0.0))
     throw Error("SolverOptions.huber_sigmas/reject_sigmas", "must be positive");
+  if (!(o.min_temperature_span_c >= 0.0) || !std::isfinite(o.min_temperature_span_c))
+    throw Error("SolverOptions.min_temperature_span_c",
+                "must be >= 0, got " + std::to_string(o.min_temperature_span_c));
   if (!(o.min_scale < o.max_scale))
     throw Error("SolverOptions.min_scale/max_scale", "min_scale must be below max_scale");
   validate(o.priors);
 }
 
-std::size_t min_orientations(Model model, bool offset_prior) {
+std::size_t min_orientations(Model model, bool offset_prior, bool temperature) {
   switch (model) {
     case Model::kPaper:
       return 3;
     case Model::kBiasScale:
-      return 6;
+      return temperature ? 12 : 6;
     case Model::kFull:
-      return 9;
+      return temperature ? 15 : 9;
     case Model::kAuto:
       return offset_prior ? 3 : 4;  // without a known zero, 4 holds fix the centre
   }
@@ -146,14 +149,60 @@ InputFrame input_frame(const SolverOptions& o, const std::optional<EllipsoidFit>
   return frame;
 }
 
-FitSpec fit_spec(Model model, const Priors& priors, bool offset_prior) {
+FitSpec fit_spec(Model model, const Priors& priors, bool offset_prior, bool temperature) {
   FitSpec spec;
   spec.model = model;
-  spec.free = free_indices(model);
+  spec.temperature = temperature && model != Model::kPaper;
+  spec.free = free_indices(model, spec.temperature);
   const PriorTerms prior = datasheet_prior(priors, offset_prior);
   if (model == Model::kAuto && prior.any())
     spec.prior = prior;
   return spec;
+}
+
+TemperatureChoice choose_temperature(std::vector<Hold>& holds,
+                                     const std::vector<Orientation>& orientations,
+                                     const SolverOptions& o, bool offset_prior) {
+  TemperatureChoice c;
+  double weighted = 0.0, weight = 0.0;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  bool all = !holds.empty();
+  for (const Hold& h : holds) {
+    const Orientation& in = orientations[h.input_index];
+    if (!std::isfinite(in.temp_c)) {
+      all = false;
+      continue;
+    }
+    weighted += in.temp_c * static_cast<double>(in.samples);
+    weight += static_cast<double>(in.samples);
+    lo = std::min(lo, in.temp_c);
+    hi = std::max(hi, in.temp_c);
+  }
+  if (!all || o.temperature == TemperatureTerms::kOff || o.model == Model::kPaper) {
+    if (weight > 0.0 && o.temperature != TemperatureTerms::kOff)
+      c.note = all ? "the paper model has no temperature terms"
+                   : "some orientations have no temperature: temperature terms not estimated";
+    return c;
+  }
+  c.reference_c = weighted / weight;
+  if (o.model == Model::kFull || o.model == Model::kBiasScale) {
+    // Plain least squares: the drift must be seen, and the extra terms need more holds.
+    if (hi - lo < o.min_temperature_span_c) {
+      c.note = format_mg(
+          "the temperatures span %.1f C, below %.1f C: temperature terms not "
+          "estimated without priors (model auto estimates them)",
+          hi - lo, o.min_temperature_span_c);
+      return c;
+    }
+    if (holds.size() < min_orientations(o.model, offset_prior, true)) {
+      c.note = "too few orientations for the temperature terms without priors";
+      return c;
+    }
+  }
+  c.estimate = true;
+  for (Hold& h : holds)
+    h.dt = orientations[h.input_index].temp_c - c.reference_c;
+  return c;
 }
 
 FitPass run_pass(const ParamVector& start, const std::vector<Hold>& holds,
@@ -169,15 +218,14 @@ FitPass run_pass(const ParamVector& start, const std::vector<Hold>& holds,
       continue;
     ceres::LossFunction* rho =
         loss == Loss::kHuber ? new ceres::HuberLoss(o.huber_sigmas) : nullptr;
-    pass.problem->AddResidualBlock(NormResidual::create(holds[i].q, sigma[i]), rho, x);
+    pass.problem->AddResidualBlock(NormResidual::create(holds[i].q, holds[i].dt, sigma[i]), rho, x);
   }
   if (spec.prior)
     pass.problem->AddResidualBlock(PriorResidual::create(spec.prior->mean, spec.prior->inv_std),
                                    nullptr, x);
   std::vector<int> fixed;
-  const auto free = free_parameters(spec.model);
   for (int j = 0; j < kNumParams; ++j) {
-    if (!free[static_cast<std::size_t>(j)])
+    if (std::find(spec.free.begin(), spec.free.end(), j) == spec.free.end())
       fixed.push_back(j);
   }
   if (!fixed.empty())
@@ -360,12 +408,36 @@ void write_estimate(Calibration& cal, const ParamVector& theta, const Eigen::Mat
   }
 }
 
+void write_temperature(Calibration& cal, const ParamVector& theta, const Eigen::MatrixXd& cov,
+                       const InputFrame& frame, const FitSpec& spec, const std::vector<Hold>& holds,
+                       const std::vector<Orientation>& orientations, double reference_c) {
+  if (!spec.temperature) {
+    cal.temperature.reset();
+    return;
+  }
+  TemperatureModel t;
+  t.reference_c = reference_c;
+  t.bias_per_c = frame.bias_per_c(theta);
+  t.scale_per_c = k_vector(theta);
+  for (const Hold& h : holds) {
+    if (!h.active)
+      continue;
+    const double temp = orientations[h.input_index].temp_c;
+    t.min_seen_c = std::isfinite(t.min_seen_c) ? std::min(t.min_seen_c, temp) : temp;
+    t.max_seen_c = std::isfinite(t.max_seen_c) ? std::max(t.max_seen_c, temp) : temp;
+  }
+  const std::array<double, 3> e = predicted_mse_mg2(theta, spec.free, cov);
+  if (std::all_of(e.begin(), e.end(), [](double v) { return std::isfinite(v); }))
+    t.predicted_mse_mg2 = e;
+  cal.temperature = t;
+}
+
 void write_records(Calibration& cal, const std::vector<Hold>& holds, const ParamVector& theta) {
   double ss = 0.0;
   double worst_mg = 0.0;
   std::size_t active = 0;
   for (const Hold& h : holds) {
-    const double mg = 1000.0 * norm_residual(theta, h.q);
+    const double mg = 1000.0 * norm_residual(theta, h.q, h.dt);
     OrientationRecord& rec = cal.orientations[h.input_index];
     rec.residual_mg = mg;
     rec.rejected = !h.active;

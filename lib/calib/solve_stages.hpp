@@ -35,7 +35,7 @@ namespace accelcal::calib {
 void validate(const SolverOptions& options);
 
 // Least number of holds (and of distinct orientations) the model needs.
-std::size_t min_orientations(Model model, bool offset_prior);
+std::size_t min_orientations(Model model, bool offset_prior, bool temperature = false);
 
 // Every input orientation gets a record; the usable ones a Hold (still in input units: the
 // frame is known only once they are screened). Bad ones are rejected with a reason.
@@ -53,12 +53,24 @@ InputFrame input_frame(const SolverOptions& options, const std::optional<Ellipso
 // least squares). Fixed through the stages.
 struct FitSpec {
   Model model = Model::kAuto;
+  bool temperature = false;         // the drift terms are estimated
   std::vector<int> free;            // indices into theta
   std::optional<PriorTerms> prior;  // MAP prior, absent for plain least squares
 
   const PriorTerms* prior_or_null() const { return prior ? &*prior : nullptr; }
 };
-FitSpec fit_spec(Model model, const Priors& priors, bool offset_prior);
+FitSpec fit_spec(Model model, const Priors& priors, bool offset_prior, bool temperature = false);
+
+// Whether the solve estimates the temperature terms (TemperatureTerms), and the reference
+// temperature T0: the sample-weighted mean temperature of the holds. Sets every hold's dt.
+struct TemperatureChoice {
+  bool estimate = false;
+  double reference_c = 25.0;
+  std::string note;  // why not, when the holds have temperatures but the terms are not estimated
+};
+TemperatureChoice choose_temperature(std::vector<Hold>& holds,
+                                     const std::vector<Orientation>& orientations,
+                                     const SolverOptions& options, bool offset_prior);
 
 // The current estimate and what the next pass needs from the previous one.
 struct Estimate {
@@ -128,6 +140,13 @@ CovarianceEstimate estimate_covariance(FitPass& pass, const std::vector<Hold>& h
 // M, b, parameter names, std, covariance (output units) and prior_dominated into `cal`.
 void write_estimate(Calibration& cal, const ParamVector& theta, const Eigen::MatrixXd& covariance,
                     const InputFrame& frame, const FitSpec& spec);
+
+// The temperature terms (c, k, T0, the span of the accepted holds' temperatures and the
+// predicted error's quadratic in T - T0) into `cal.temperature`, when the spec has them.
+void write_temperature(Calibration& cal, const ParamVector& theta,
+                       const Eigen::MatrixXd& covariance, const InputFrame& frame,
+                       const FitSpec& spec, const std::vector<Hold>& holds,
+                       const std::vector<Orientation>& orientations, double reference_c);
 
 // Per-orientation residuals and rejections, and the residual quality figures, into `cal`.
 void write_records(Calibration& cal, const std::vector<Hold>& holds, const ParamVector& theta);

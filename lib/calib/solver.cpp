@@ -42,7 +42,9 @@ SolveResult solve(const std::vector<Orientation>& orientations, const SolverOpti
   const std::optional<EllipsoidFit> fit = fit_ellipsoid(means);
   const bool raw = o.units == InputUnits::kRaw;
   const bool offset_prior = !raw;
-  const std::size_t needed = min_orientations(o.model, offset_prior);
+  const TemperatureChoice temperature = choose_temperature(holds, orientations, o, offset_prior);
+  result.temperature_note = temperature.note;
+  const std::size_t needed = min_orientations(o.model, offset_prior, temperature.estimate);
   const InputFrame frame = input_frame(o, fit);
 
   GateInputs gate;
@@ -62,7 +64,7 @@ SolveResult solve(const std::vector<Orientation>& orientations, const SolverOpti
     h.mean_var *= frame.kappa * frame.kappa;
   }
 
-  const FitSpec spec = fit_spec(o.model, o.priors, offset_prior);
+  const FitSpec spec = fit_spec(o.model, o.priors, offset_prior, temperature.estimate);
   const Estimate start =
       fit_from_starts(holds, start_candidates(holds, frame, fit, o.model), spec, o);
   Rejection rejection = reject_outliers(std::move(holds), start, spec, needed, o);
@@ -72,6 +74,8 @@ SolveResult solve(const std::vector<Orientation>& orientations, const SolverOpti
   const CovarianceEstimate cov = estimate_covariance(robust.pass, holds, estimate, spec);
 
   write_estimate(cal, estimate.theta, cov.covariance, frame, spec);
+  write_temperature(cal, estimate.theta, cov.covariance, frame, spec, holds, orientations,
+                    temperature.reference_c);
   write_records(cal, holds, estimate.theta);
   cal.quality.converged = estimate.converged;
   cal.quality.iterations = estimate.iterations;

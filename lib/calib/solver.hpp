@@ -1,5 +1,6 @@
 // The calibration solver: distinct orientations in, a Calibration out (a = M (p - b), M upper
-// triangular), with its uncertainty, quality, gate verdict and the next pose to hold.
+// triangular, and the temperature terms a = D(T) M (p - b(T)) when the holds have
+// temperatures), with its uncertainty, quality, gate verdict and the next pose to hold.
 // The math is in docs/solver.md.
 #pragma once
 
@@ -22,6 +23,9 @@ struct SolveResult {
   // directions) once a hold there is added. Zero vector if it could not be computed.
   Eigen::Vector3d next_best_direction = Eigen::Vector3d::Zero();
   double next_best_predicted_mg = 0.0;
+  // Why the temperature terms were not estimated although the holds have temperatures (e.g. a
+  // plain least-squares model over too small a span); empty otherwise.
+  std::string temperature_note;
 };
 
 // Solves for the calibration. Throws accelcal::Error only for invalid options (e.g.

@@ -17,11 +17,29 @@ struct Priors {
   double sensitivity_tolerance = 0.03;  // relative, per axis (diagonal of M / nominal)
   double cross_axis_tolerance = 0.02;   // relative, off-diagonal terms of M / nominal
   Eigen::Vector3d offset_tolerance_mg{50.0, 50.0, 80.0};  // zero-g offset, x y z
+  // Temperature drift (the same table): zero-g level change +-35 mg (x, y) and +-60 mg (z) over
+  // 0..70 C, i.e. +-0.5 / 0.86 mg per C, and sensitivity change +-0.02 % per C.
+  Eigen::Vector3d offset_drift_tolerance_mg_per_c{0.5, 0.5, 0.86};
+  double scale_drift_tolerance_per_c = 0.0002;
   double sigma_per_tolerance = 1.0;  // >= 1: one tolerance is this many standard deviations
 
   double sensitivity_std() const { return sensitivity_tolerance * sigma_per_tolerance; }
   double cross_axis_std() const { return cross_axis_tolerance * sigma_per_tolerance; }
   Eigen::Vector3d offset_std_mg() const { return offset_tolerance_mg * sigma_per_tolerance; }
+  Eigen::Vector3d offset_drift_std_mg_per_c() const {
+    return offset_drift_tolerance_mg_per_c * sigma_per_tolerance;
+  }
+  double scale_drift_std_per_c() const { return scale_drift_tolerance_per_c * sigma_per_tolerance; }
+};
+
+// Whether the solve estimates the temperature terms (docs/solver.md#temperature).
+enum class TemperatureTerms {
+  // When every usable orientation has a temperature: always for `auto` (the drift priors keep
+  // them at 0 +- the datasheet until the data span temperatures), for `full` and `bias-scale`
+  // (plain least squares) only when the temperatures span min_temperature_span_c and there are
+  // enough orientations; never for `paper`.
+  kAuto,
+  kOff,  // temperature-blind: a = M (p - b)
 };
 
 struct SolverOptions {
@@ -32,6 +50,8 @@ struct SolverOptions {
   // data (sphere/ellipsoid fit); for kCounts 0 means the MPU6050's +-2 g figure, 16384.
   double counts_per_g = 0.0;
   Priors priors;
+  TemperatureTerms temperature = TemperatureTerms::kAuto;
+  double min_temperature_span_c = 5.0;  // for the models without priors
 
   // Robust loss (Huber) threshold and rejection limit, in standard deviations of a residual.
   double huber_sigmas = 3.0;

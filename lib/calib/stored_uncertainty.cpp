@@ -14,6 +14,7 @@ namespace {
 struct Recovered {
   ParamVector theta;
   InputFrame frame;
+  std::optional<TemperatureModel> temperature;
 };
 
 // kappa = mean(diag M) / g keeps N near identity; c = b puts beta at zero (see the header).
@@ -23,13 +24,22 @@ Recovered recover(const Calibration& cal) {
   r.frame.kappa = cal.matrix.diagonal().mean() / cal.gravity_mps2;
   r.frame.center = cal.bias;
   const Eigen::Matrix3d n = cal.matrix / (cal.gravity_mps2 * r.frame.kappa);
-  r.theta = make_theta(n.triangularView<Eigen::Upper>().toDenseMatrix(), Eigen::Vector3d::Zero());
+  const Eigen::Matrix3d upper = n.triangularView<Eigen::Upper>().toDenseMatrix();
+  r.temperature = cal.temperature;
+  if (cal.temperature)
+    r.theta = make_theta(upper, Eigen::Vector3d::Zero(),
+                         cal.temperature->bias_per_c * r.frame.kappa, cal.temperature->scale_per_c);
+  else
+    r.theta = make_theta(upper, Eigen::Vector3d::Zero());
   return r;
 }
 
-Hold as_hold(const InputFrame& frame, const OrientationRecord& o) {
+Hold as_hold(const Recovered& r, const OrientationRecord& o) {
+  const InputFrame& frame = r.frame;
   Hold h;
   h.q = frame.normalise(o.mean);
+  if (r.temperature && std::isfinite(o.temp_c))
+    h.dt = r.temperature->delta(o.temp_c);
   h.mean_var = o.variance * frame.kappa * frame.kappa /
                static_cast<double>(std::max<std::size_t>(o.samples, 1));
   h.active = !o.rejected;
@@ -49,7 +59,7 @@ std::optional<StoredUncertainty> stored_uncertainty(const Calibration& cal) {
       !cal.covariance.allFinite())
     return std::nullopt;
   const Recovered r = recover(cal);
-  StoredUncertainty s{r.theta, r.frame, {}, Eigen::MatrixXd(k, k)};
+  StoredUncertainty s{r.theta, r.frame, {}, Eigen::MatrixXd(k, k), r.temperature};
   for (const std::string& name : cal.parameter_names) {
     const auto it = std::find(kParamNames.begin(), kParamNames.end(), name);
     if (it == kParamNames.end())
@@ -79,22 +89,23 @@ double predicted_rms_error_mg(const StoredUncertainty& s) {
 
 HoldFit hold_fit(const Calibration& cal, const OrientationRecord& o) {
   const Recovered r = recover(cal);
-  const Hold h = as_hold(r.frame, o);
+  const Hold h = as_hold(r, o);
   HoldFit fit;
-  fit.residual_mg = 1000.0 * norm_residual(r.theta, h.q);
+  fit.residual_mg = 1000.0 * norm_residual(r.theta, h.q, h.dt);
   fit.noise_mg = 1000.0 * residual_sigma(r.theta, h);
-  fit.up = cal.apply(o.mean).normalized();
+  fit.up = cal.apply(o.mean, o.temp_c).normalized();
   return fit;
 }
 
 NextBestPose stored_next_best(const Calibration& cal, const StoredUncertainty& s, int candidates) {
   if (cal.orientations.empty())
     return {};
+  const Recovered r{s.theta, s.frame, s.temperature};
   std::vector<Hold> holds;
   std::vector<double> var[3];
   std::vector<double> samples;
   for (const OrientationRecord& o : cal.orientations) {
-    holds.push_back(as_hold(s.frame, o));
+    holds.push_back(as_hold(r, o));
     for (int a = 0; a < 3; ++a)
       var[a].push_back(o.variance(a) * s.frame.kappa * s.frame.kappa);
     samples.push_back(static_cast<double>(o.samples));

@@ -6,7 +6,10 @@
 //
 // Recovery: the internal parameterisation a/g = N (q - beta), q = kappa (p - c) is fixed only
 // up to the choice of kappa and c; every figure here is invariant under that choice (the
-// covariance transforms with it), so kappa = mean(diag M) / g and c = b (beta = 0) are used.
+// covariance transforms with it), so kappa = mean(diag M) / g and c = b (beta = 0) are used;
+// the drift terms are gamma = kappa bias_per_c and k = scale_per_c, each hold at its own
+// temperature. The figures in one direction and over the sphere are at the reference
+// temperature (Calibration::predicted_rms_error_mg(T) has the rest).
 #pragma once
 
 #include <Eigen/Core>
@@ -24,6 +27,7 @@ struct StoredUncertainty {
   InputFrame frame;
   std::vector<int> free;       // indices into theta of the stored parameters, in file order
   Eigen::MatrixXd covariance;  // of theta[free], internal units
+  std::optional<TemperatureModel> temperature;  // T0 for the holds' dt
 };
 
 // nullopt when the calibration has no covariance (unbounded), or names a parameter the solver

@@ -180,7 +180,26 @@ ordered_json parameters(const Calibration& cal) {
     p["name"] = name;
     double value = 0.0, shown = 0.0, shown_std = NAN;
     std::optional<double> limit;
-    if (name[0] == 'm') {
+    if (name.size() == 3 && name[1] == 't' && (name[0] == 'b' || name[0] == 's')) {
+      // Temperature drift (bt: zero-g offset per C, st: sensitivity per C).
+      const int a = name[2] - '0';
+      const bool offset = name[0] == 'b';
+      const TemperatureModel t = cal.temperature.value_or(TemperatureModel{});
+      value = offset ? t.bias_per_c(a) : t.scale_per_c(a);
+      p["meaning"] = fmt::format("{} {} drift", "xyz"[a], offset ? "zero-g offset" : "sensitivity");
+      if (offset) {
+        shown = kappa ? 1000.0 * k * value : NAN;
+        shown_std = 1000.0 * k * std_out;
+        if (kappa)
+          limit = datasheet.offset_drift_tolerance_mg_per_c(a);
+        p["shown_unit"] = "mg/C";
+      } else {
+        shown = 100.0 * value;
+        shown_std = 100.0 * std_out;
+        limit = 100.0 * datasheet.scale_drift_tolerance_per_c;
+        p["shown_unit"] = "%/C";
+      }
+    } else if (name[0] == 'm') {
       const int r = name[1] - '0', c = name[2] - '0';
       value = cal.matrix(r, c);
       if (r == c) {

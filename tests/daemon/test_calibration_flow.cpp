@@ -227,6 +227,29 @@ TEST(DaemonCalibration, CorruptedStoredFileIsMovedAsideAndTheDaemonRunsUncalibra
   EXPECT_FALSE(s->calibrated);
 }
 
+TEST(DaemonCalibration, AStoredCalibrationFromAnotherRangeIsRefusedAndKept) {
+  TempDir dir;
+  Calibration other = sim::random_mpu6050_error(6, InputUnits::kG);
+  other.sensor.range_g = 8;  // the daemon below runs the default +-2 g
+  io::CalibrationStore(dir.path() / "state").replace(other, io::QualityGate::kPassed);
+  DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  auto c = daemon.connect();
+  c.send_line("?STATUS;\n");
+  const auto status = wait_for<protocol::Status>(c, 5s);
+  ASSERT_TRUE(status);
+  EXPECT_FALSE(status->calibrated);
+  ASSERT_TRUE(status->calibration_note) << daemon.log();
+  EXPECT_NE(status->calibration_note->find("made at +-8 g"), std::string::npos)
+      << *status->calibration_note;
+  EXPECT_NE(status->calibration_note->find("runs at +-2 g"), std::string::npos)
+      << *status->calibration_note;
+  // Not moved aside: the file is good for the range it was made at.
+  const Calibration kept = io::load_calibration(dir.path() / "state" / "calibration.json");
+  EXPECT_EQ(kept.sensor.range_g, 8);
+  EXPECT_TRUE(kept.matrix.isApprox(other.matrix, 1e-9));
+}
+
 TEST(DaemonCalibration, SighupReloadsTheConfigurationAndSurvivesABadOne) {
   TempDir dir;
   DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));

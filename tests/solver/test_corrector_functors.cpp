@@ -8,6 +8,7 @@
 #include "calib/corrector.hpp"
 #include "calib/cost_functors.hpp"
 #include "calib/ellipsoid_fit.hpp"
+#include "calib/hold_statistics.hpp"
 #include "sim_holds.hpp"
 
 namespace accelcal::calib {
@@ -94,7 +95,7 @@ TEST(NormResidualFunctor, ResidualAndJacobianMatchClosedForm) {
   const Eigen::Vector3d u = test::random_direction(rng);
   const Eigen::Vector3d q = t.reading(u) * 1.001;  // slightly off the sphere
   const double sigma = 2e-4;
-  std::unique_ptr<ceres::CostFunction> f(NormResidual::create(q, sigma));
+  std::unique_ptr<ceres::CostFunction> f(NormResidual::create(q, 0.0, sigma));
   ParamVector theta = t.theta();
   const double* params[] = {theta.data()};
   double residual = 0.0;
@@ -107,6 +108,35 @@ TEST(NormResidualFunctor, ResidualAndJacobianMatchClosedForm) {
   // The closed form takes q - beta = N^-1 u; here q is off the sphere by 0.1 %.
   for (int j = 0; j < kNumParams; ++j)
     EXPECT_NEAR(jac(j) * sigma, grad(j) * (j < kBetaIndex ? a.norm() : 1.0), 1e-9) << j;
+}
+
+// At a temperature away from T0 the drift terms enter: the autodiff Jacobian of the functor is
+// the closed form (correction_jacobian) for every one of the 15 parameters.
+TEST(NormResidualFunctor, DriftTermsMatchTheClosedFormAwayFromTheReference) {
+  std::mt19937_64 rng(44);
+  const test::Truth t = test::random_mpu6050(rng);
+  ParamVector theta = make_theta(t.n, t.b, Eigen::Vector3d(4e-4, -3e-4, 7e-4),
+                                 Eigen::Vector3d(1.5e-4, -2e-4, 1e-4));
+  const double dt = 17.0;
+  const Eigen::Vector3d q = t.reading(test::random_direction(rng)) * 1.001;
+  const double sigma = 2e-4;
+  std::unique_ptr<ceres::CostFunction> f(NormResidual::create(q, dt, sigma));
+  const double* params[] = {theta.data()};
+  double residual = 0.0;
+  Eigen::Matrix<double, 1, kNumParams, Eigen::RowMajor> jac;
+  double* jacs[] = {jac.data()};
+  ASSERT_TRUE(f->Evaluate(params, &residual, jacs));
+  const Eigen::Vector3d a = corrected(theta, q, dt);
+  EXPECT_NEAR(residual, (a.norm() - 1.0) / sigma, 1e-9);
+  EXPECT_NEAR(residual * sigma, norm_residual(theta, q, dt), 1e-12);
+  const ParamVector grad = norm_residual_gradient(theta, a.normalized(), dt);
+  // The closed form is at the unit vector; the N and k columns scale with |a|.
+  for (int j = 0; j < kNumParams; ++j) {
+    const bool scales = j < kBetaIndex || j >= kKIndex;
+    EXPECT_NEAR(jac(j) * sigma, grad(j) * (scales ? a.norm() : 1.0), 1e-9)
+        << kParamNames[static_cast<std::size_t>(j)];
+    EXPECT_NE(jac(j), 0.0) << kParamNames[static_cast<std::size_t>(j)];
+  }
 }
 
 TEST(EllipsoidFit, RecoversGeneralAxisAlignedAndSphere) {

@@ -72,15 +72,15 @@ TEST(AchievedError, IsTheQuantityTheSolverPredicts) {
   const Calibration truth = example_truth();
   const double g = truth.gravity_mps2;
   const ParamVector theta = make_theta(truth.matrix / g, truth.bias);
-  ParamVector dtheta;
-  dtheta << 4e-4, -3e-4, 2e-4, -5e-4, 1e-4, 3e-4, 6e-4, -2e-4, 4e-4;
+  ParamVector dtheta = ParamVector::Zero();
+  dtheta.head<kNumStaticParams>() << 4e-4, -3e-4, 2e-4, -5e-4, 1e-4, 3e-4, 6e-4, -2e-4, 4e-4;
   const ParamVector solved_theta = theta + dtheta;
   Calibration solved = truth;
   solved.matrix = g * n_matrix(solved_theta);
   solved.bias = beta_vector(solved_theta);
 
   const std::vector<int> all = free_indices(Model::kFull);
-  ASSERT_EQ(all.size(), static_cast<std::size_t>(kNumParams));
+  ASSERT_EQ(all.size(), static_cast<std::size_t>(kNumStaticParams));
   const Eigen::MatrixXd c = dtheta * dtheta.transpose();
   const double predicted = predicted_rms_error_mg(theta, all, c);
   // (The per-axis convention would give predicted / sqrt(3), far outside this tolerance.)

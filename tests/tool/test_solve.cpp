@@ -66,6 +66,131 @@ TEST(ToolSolve, RecoversInCountsAndRawOffsetBinaryUnits) {
   }
 }
 
+// Counts at +-8 g: the range reaches the solver (kappa and the priors, which are in g), the
+// calibration says which range it was made at, and its correction in g equals the +-2 g one's.
+TEST(ToolSolve, CountsAtAnyRangeWithTheRangeStated) {
+  Scratch s;
+  const Recovery r8 = simulate_and_solve(
+      s, {"--seed", "5", "--poses", "20", "--units", "counts", "--range", "8"}, {"--range-g", "8"});
+  EXPECT_EQ(r8.cal.sensor.range_g, 8);
+  EXPECT_LT(r8.achieved_mg, 2.0);
+  // M maps counts to m/s^2: 4096 counts per g.
+  EXPECT_NEAR(r8.cal.matrix(0, 0) * 4096.0 / r8.cal.gravity_mps2, 1.0, 0.05);
+  const ToolRun cpg =
+      s.run({"solve", "-q", (s / "session.csv").string(), "--counts-per-g", "4096"});
+  ASSERT_EQ(cpg.exit_code, 0) << cpg.err;
+  const Calibration by_scale = io::parse_calibration(cpg.out, "stdout");
+  EXPECT_EQ(by_scale.sensor.range_g, 8);
+  EXPECT_TRUE(by_scale.matrix.isApprox(r8.cal.matrix, 1e-9));
+}
+
+// The priors are in g whatever the range: with 4 poses (the offsets rest partly on the prior)
+// the offsets' standard deviations in g are the same at +-2 g and +-16 g, i.e. in counts they
+// scale with the counts per g.
+TEST(ToolSolve, PriorsScaleWithTheRange) {
+  Scratch s;
+  std::vector<double> std_g;
+  for (const char* range : {"2", "16"}) {
+    const std::string file = (s / (std::string("few") + range + ".csv")).string();
+    ASSERT_EQ(s.run({"simulate", "--seed", "8", "--poses", "4", "--units", "counts", "--range",
+                     range, "--noise-mg", "3.5", "-o", file})
+                  .exit_code,
+              0);
+    const ToolRun r = s.run({"solve", "-q", file, "--range-g", range});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const Calibration cal = io::parse_calibration(r.out, "stdout");
+    ASSERT_EQ(cal.parameter_names.size(), 9u);
+    EXPECT_FALSE(cal.prior_dominated.empty());
+    std_g.push_back(cal.parameter_std(8) / (32768.0 / std::stod(range)));  // b2, in g
+  }
+  EXPECT_NEAR(std_g[1] / std_g[0], 1.0, 0.1) << std_g[0] << " " << std_g[1];
+}
+
+TEST(ToolSolve, ARangeTheRestingReadingsCannotFitIsRefused) {
+  Scratch s;
+  const std::string file = (s / "at8.csv").string();
+  ASSERT_EQ(s.run({"simulate", "--seed", "3", "--poses", "8", "--units", "counts", "--range", "8",
+                   "-o", file})
+                .exit_code,
+            0);
+  // Said nothing: +-2 g assumed, the holds read 0.25 g.
+  const ToolRun assumed = s.run({"solve", file});
+  EXPECT_EQ(assumed.exit_code, 2);
+  EXPECT_NE(assumed.err.find("reads |a| ="), std::string::npos) << assumed.err;
+  EXPECT_NE(assumed.err.find("0.25"), std::string::npos) << assumed.err;
+  EXPECT_NE(assumed.err.find("say --range-g 8"), std::string::npos) << assumed.err;
+  EXPECT_TRUE(assumed.out.empty());
+  const ToolRun wrong = s.run({"solve", file, "--range-g", "16"});
+  EXPECT_EQ(wrong.exit_code, 2);
+  EXPECT_NE(wrong.err.find("at8.csv:"), std::string::npos) << wrong.err;
+  EXPECT_NE(wrong.err.find("+-16 g"), std::string::npos) << wrong.err;
+  EXPECT_NE(wrong.err.find("say --range-g 8"), std::string::npos) << wrong.err;
+  const ToolRun bad_range = s.run({"solve", file, "--range-g", "3"});
+  EXPECT_EQ(bad_range.exit_code, 2);
+  EXPECT_NE(bad_range.err.find("--range-g"), std::string::npos) << bad_range.err;
+  const ToolRun bad_scale = s.run({"solve", file, "--counts-per-g", "-5"});
+  EXPECT_EQ(bad_scale.exit_code, 2);
+  EXPECT_NE(bad_scale.err.find("--counts-per-g"), std::string::npos) << bad_scale.err;
+  const ToolRun not_counts = s.run({"solve", file, "--units", "g", "--range-g", "8"});
+  EXPECT_EQ(not_counts.exit_code, 2);
+  EXPECT_NE(not_counts.err.find("applies to --units counts"), std::string::npos) << not_counts.err;
+}
+
+// Two recordings of one sensor (with datasheet temperature coefficients), at 20 C and 40 C:
+// `solve COLD WARM` pools their holds into one calibration with temperature terms that carry
+// it to 60 C, where the temperature-blind one from the cold session alone is far off.
+TEST(ToolSolve, TwoRecordingsAtTwoTemperaturesGiveTheTemperatureModel) {
+  Scratch s;
+  const std::string truth = (s / "truth.json").string();
+  const std::string cold = (s / "cold.csv").string(), warm = (s / "warm.csv").string();
+  ASSERT_EQ(
+      s.run({"simulate", "--seed", "21", "--poses", "12", "--tempco", "datasheet", "--temp-profile",
+             "constant", "--temp-start", "20", "--truth-out", truth, "-o", cold})
+          .exit_code,
+      0);
+  ASSERT_EQ(s.run({"simulate", "--seed", "22", "--poses", "12", "--truth", truth, "--temp-profile",
+                   "constant", "--temp-start", "40", "-o", warm})
+                .exit_code,
+            0);
+  const ToolRun both = s.run({"solve", cold, warm, "--truth", truth, "--at-temp", "60"});
+  ASSERT_EQ(both.exit_code, 0) << both.err;
+  const Calibration cal = io::parse_calibration(both.out, "stdout");
+  ASSERT_TRUE(cal.temperature);
+  EXPECT_NEAR(cal.temperature->min_seen_c, 20.0, 0.01);
+  EXPECT_NEAR(cal.temperature->max_seen_c, 40.0, 0.01);
+  EXPECT_EQ(cal.orientations.size(), 24u);
+  EXPECT_NE(cal.sensor.source.find("warm.csv"), std::string::npos);
+  EXPECT_NE(both.err.find("achieved error at 60.0 C"), std::string::npos) << both.err;
+  const Calibration t = io::load_calibration(truth);
+  EXPECT_LT(calib::achieved_rms_error_mg(cal, t, 60.0), 2.0);
+  EXPECT_LT(calib::achieved_rms_error_mg(cal, t, 30.0), 1.0);
+
+  const ToolRun blind = s.run({"solve", "-q", cold, "--temperature", "off"});
+  ASSERT_EQ(blind.exit_code, 0) << blind.err;
+  const Calibration b = io::parse_calibration(blind.out, "stdout");
+  EXPECT_FALSE(b.temperature);
+  EXPECT_GT(calib::achieved_rms_error_mg(b, t, 60.0),
+            5.0 * calib::achieved_rms_error_mg(cal, t, 60.0));
+
+  // Pooling needs each recording's temperature.
+  std::string text = slurp(warm), stripped;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const std::size_t end = text.find('\n', pos);
+    std::string line = text.substr(pos, end - pos);
+    if (!line.empty() && line[0] != '#')
+      line = line.substr(0, line.rfind(','));  // temp_c is the last column (header too)
+    stripped += line + "\n";
+    pos = end == std::string::npos ? text.size() : end + 1;
+  }
+  spit(s / "no-temp.csv", stripped);
+  const ToolRun refused = s.run({"solve", cold, (s / "no-temp.csv").string()});
+  EXPECT_EQ(refused.exit_code, 2) << refused.err;
+  EXPECT_NE(refused.err.find("no-temp.csv: no temperature column"), std::string::npos)
+      << refused.err;
+  EXPECT_NE(s.run({"solve", cold, "--temperature", "cold"}).exit_code, 0);
+}
+
 TEST(ToolSolve, HandHeldSessionWithJoltsStillCalibrates) {
   Scratch s;
   const Recovery r = simulate_and_solve(

@@ -8,7 +8,8 @@ add_executable(accelcal main.cpp
   cmd_report.cpp
   cmd_segments.cpp
   cmd_simulate.cpp
-  cmd_solve.cpp)
+  cmd_solve.cpp
+  counts_range.cpp)
 # accelcal::sensor_sim: `simulate`, and `read`/`probe` on the simulated chip (--simulate).
 # accelcal::report: `report` (its renderer, Python, is only run, never linked).
 target_link_libraries(accelcal PRIVATE accelcal::core accelcal::calib accelcal::io accelcal::sim

@@ -1,6 +1,7 @@
 // accelcal solve: samples in, calibration JSON out (stdout), human summary on stderr.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <optional>
@@ -11,6 +12,7 @@
 #include "calib/solver.hpp"
 #include "cmd_pipeline.hpp"
 #include "command.hpp"
+#include "counts_range.hpp"
 #include "io/atomic_file.hpp"
 #include "io/calibration_file.hpp"
 #include "io/calibration_json.hpp"
@@ -22,9 +24,13 @@ namespace accelcal::tool {
 namespace {
 
 struct SolveArgs {
-  std::string input;
+  std::vector<std::string> inputs;  // several: their holds pooled into one solve
   std::string model = "auto";
-  std::string units;  // empty: the file's comment, else a guess
+  std::string temperature = "auto";
+  std::vector<double> at_temps;        // print the predicted (and achieved) error at these
+  std::string units;                   // empty: the file's comment, else a guess
+  std::optional<int> range_g;          // counts: the chip's full-scale range
+  std::optional<double> counts_per_g;  // counts or raw: what one g reads
   std::optional<double> gravity;
   std::optional<double> latitude;
   double height_m = 0.0;
@@ -100,13 +106,18 @@ double local_gravity(const SolveArgs& a) {
   return kStandardGravity;
 }
 
-void print_summary(const Input& in, const Detection& d, const calib::SolveResult& r, double gravity,
-                   double max_angle_deg) {
-  const auto& f = in.file;
-  const Calibration& cal = r.calibration;
+// One recording as read and detected (several are pooled into one solve).
+struct Recording {
+  Input in;
+  Detection d;
+};
+
+void print_recording(const Recording& rec, double max_angle_deg) {
+  const auto& f = rec.in.file;
+  const Detection& d = rec.d;
   std::cerr << fmt::format("{}: {} samples over {:.1f} s, units {} ({}), noise {:.3g} rms\n",
                            f.source, f.samples.size(), f.samples.back().t_s - f.samples.front().t_s,
-                           to_string(in.units), in.units_origin, d.noise_rms);
+                           to_string(rec.in.units), rec.in.units_origin, d.noise_rms);
   double still_s = 0.0;
   for (const Segment& s : d.segments)
     still_s += s.duration_s();
@@ -114,12 +125,38 @@ void print_summary(const Input& in, const Detection& d, const calib::SolveResult
       "{} still holds ({:.1f} s), {} distinct orientations (within 10 deg), "
       "{} solved as separate orientations (within {} deg)\n",
       d.segments.size(), still_s, d.distinct, d.set.size(), max_angle_deg);
-  std::cerr << "   #  direction (up)             holds  samples  residual mg\n";
+}
+
+void print_temperature(const Calibration& cal, const std::vector<double>& at_temps) {
+  if (!cal.temperature)
+    return;
+  const TemperatureModel& t = *cal.temperature;
+  std::cerr << fmt::format(
+      "temperature: reference {:.1f} C, seen {:.1f} to {:.1f} C; offset drift ({:+.3g}, {:+.3g}, "
+      "{:+.3g}) units/C, scale drift ({:+.2g}, {:+.2g}, {:+.2g}) %/C\n",
+      t.reference_c, t.min_seen_c, t.max_seen_c, t.bias_per_c.x(), t.bias_per_c.y(),
+      t.bias_per_c.z(), 100.0 * t.scale_per_c.x(), 100.0 * t.scale_per_c.y(),
+      100.0 * t.scale_per_c.z());
+  std::vector<double> temps = at_temps;
+  if (temps.empty())
+    temps = {t.min_seen_c - 10.0, t.reference_c, t.max_seen_c + 10.0};
+  std::string line = "predicted error at";
+  for (double temp : temps)
+    line += fmt::format(" {:.1f} C: {:.3f} mg;", temp, cal.predicted_rms_error_mg(temp));
+  line.back() = '\n';
+  std::cerr << line;
+}
+
+void print_summary(const calib::SolveResult& r, double gravity,
+                   const std::vector<double>& at_temps) {
+  const Calibration& cal = r.calibration;
+  std::cerr << "   #  direction (up)             holds  samples  temp C  residual mg\n";
   for (std::size_t i = 0; i < cal.orientations.size(); ++i) {
     const OrientationRecord& o = cal.orientations[i];
-    const Eigen::Vector3d up = cal.apply(o.mean).normalized();
+    const Eigen::Vector3d up = cal.apply(o.mean, o.temp_c).normalized();
     std::cerr << fmt::format(
-        "  {:2}  {}  {:5}  {:7}  {:>10}{}\n", i + 1, format_direction(up), o.segments, o.samples,
+        "  {:2}  {}  {:5}  {:7}  {:>6}  {:>10}{}\n", i + 1, format_direction(up), o.segments,
+        o.samples, std::isfinite(o.temp_c) ? fmt::format("{:.1f}", o.temp_c) : "-",
         std::isfinite(o.residual_mg) ? fmt::format("{:+.2f}", o.residual_mg) : "-",
         o.rejected ? "  rejected: " + o.reject_reason : "");
   }
@@ -129,8 +166,12 @@ void print_summary(const Input& in, const Detection& d, const calib::SolveResult
                            q.converged ? "converged" : "did not converge", q.iterations);
   std::cerr << fmt::format(
       "residual rms {:.3f} mg, max {:.3f} mg; predicted error {:.3f} mg rms "
-      "over all directions\n",
-      q.residual_rms_mg, q.residual_max_mg, q.predicted_rms_error_mg);
+      "over all directions{}\n",
+      q.residual_rms_mg, q.residual_max_mg, q.predicted_rms_error_mg,
+      cal.temperature ? fmt::format(" at {:.1f} C", cal.temperature->reference_c) : "");
+  print_temperature(cal, at_temps);
+  if (!r.temperature_note.empty())
+    std::cerr << "temperature: " << r.temperature_note << '\n';
   if (!cal.prior_dominated.empty()) {
     std::cerr << "resting on the datasheet prior (not yet determined by the data):";
     for (const auto& name : cal.prior_dominated)
@@ -144,31 +185,92 @@ void print_summary(const Input& in, const Detection& d, const calib::SolveResult
   std::cerr << (r.accepted ? "accepted\n" : "rejected: " + r.reason + "\n");
 }
 
+calib::TemperatureTerms parse_temperature_terms(const std::string& name) {
+  if (name == "auto")
+    return calib::TemperatureTerms::kAuto;
+  if (name == "off")
+    return calib::TemperatureTerms::kOff;
+  throw io::FormatError("--temperature", "", "unknown value '" + name + "' (auto or off)");
+}
+
+// Reads and detects every recording; they must agree on their units, and when there are
+// several, each needs its temperature column (pooling holds whose temperatures are unknown
+// would mix temperatures the solve cannot tell apart).
+std::vector<Recording> read_recordings(const SolveArgs& a, CountsScale& scale) {
+  DetectionOptions dopt;
+  dopt.max_angle_deg = a.max_angle_deg;
+  dopt.detector.min_hold_s = a.min_hold_s;
+  std::vector<Recording> recs;
+  for (const std::string& path : a.inputs) {
+    Input in = read_input(path, a.units);
+    if (!recs.empty() && in.units != recs.front().in.units) {
+      throw io::FormatError(
+          in.file.source, "",
+          fmt::format("the samples are in {} ({}) but {} is in {}; say --units",
+                      to_string(in.units), in.units_origin, recs.front().in.file.source,
+                      to_string(recs.front().in.units)));
+    }
+    if (a.inputs.size() > 1 && !in.file.has_temperature) {
+      throw io::FormatError(in.file.source, "",
+                            "no temperature column: pooling several recordings needs each "
+                            "one's temp_c (t ax ay az [gx gy gz] temp_c)");
+    }
+    if (recs.empty())
+      scale = counts_scale(in.units, a.range_g, a.counts_per_g);
+    Detection d = detect(in, dopt);
+    require_rest_fits_range(in.file, in.units, d.segments, scale);
+    recs.push_back({std::move(in), std::move(d)});
+  }
+  return recs;
+}
+
 int run_solve(const SolveArgs& a) {
-  const Input in = read_input(a.input, a.units);
   const auto model = model_from_string(a.model);
   if (!model) {
     throw io::FormatError("--model", "",
                           "unknown model '" + a.model + "' (auto, paper, bias-scale or full)");
   }
-  DetectionOptions dopt;
-  dopt.max_angle_deg = a.max_angle_deg;
-  dopt.detector.min_hold_s = a.min_hold_s;
-  const Detection d = detect(in, dopt);
+  const calib::TemperatureTerms temperature = parse_temperature_terms(a.temperature);
+  CountsScale scale;
+  const std::vector<Recording> recs = read_recordings(a, scale);
+  const Input& in = recs.front().in;
+  std::vector<Orientation> orientations;
+  std::string sources;
+  for (const Recording& rec : recs) {
+    const auto& o = rec.d.set.orientations();
+    orientations.insert(orientations.end(), o.begin(), o.end());
+    sources += (sources.empty() ? "" : " ") + rec.in.file.source;
+  }
 
   calib::SolverOptions sopt;
   sopt.model = *model;
   sopt.units = in.units;
+  sopt.counts_per_g = scale.counts_per_g;
+  sopt.temperature = temperature;
   sopt.gravity_mps2 = local_gravity(a);
-  calib::SolveResult r = calib::solve(d.set.orientations(), sopt);
+  calib::SolveResult r = calib::solve(orientations, sopt);
   Calibration& cal = r.calibration;
   cal.created_utc = io::utc_timestamp();
   cal.sensor.kind = "file";
-  cal.sensor.source = in.file.source;
+  cal.sensor.source = sources;
+  cal.sensor.range_g = scale.range_g;
 
-  if (!a.quiet)
-    print_summary(in, d, r, sopt.gravity_mps2, a.max_angle_deg);
-  const auto gyro = solve_gyro_for(a, in, d, cal, a.quiet);
+  if (!a.quiet) {
+    for (const Recording& rec : recs)
+      print_recording(rec, a.max_angle_deg);
+    if (scale.counts_per_g > 0.0)
+      std::cerr << fmt::format("scale: {:g} counts per g ({})\n", scale.counts_per_g, scale.origin);
+    print_summary(r, sopt.gravity_mps2, a.at_temps);
+  }
+  // The gyro's turns are between consecutive holds of one recording.
+  std::optional<calib::GyroSolveResult> gyro;
+  if (recs.size() == 1)
+    gyro = solve_gyro_for(a, in, recs.front().d, cal, a.quiet);
+  else if (!a.gyro_file.empty())
+    throw io::FormatError("--gyro", "", "takes one recording; several FILEs were given");
+  else if (!a.quiet && std::any_of(recs.begin(), recs.end(),
+                                   [](const Recording& rec) { return !rec.in.file.gyro.empty(); }))
+    std::cerr << "gyro: not solved from several recordings (solve it from one)\n";
   if (!a.truth.empty()) {
     const Calibration truth = io::load_calibration(a.truth);
     if (truth.input_units != cal.input_units) {
@@ -177,14 +279,22 @@ int run_solve(const SolveArgs& a) {
                                         "samples are in {}",
                                         to_string(truth.input_units), to_string(cal.input_units)));
     }
+    const double reference = cal.temperature ? cal.temperature->reference_c : NAN;
     std::cerr << fmt::format(
         "achieved error against {}: {:.3f} mg rms over the sphere "
-        "(predicted {:.3f} mg)\n",
-        a.truth, calib::achieved_rms_error_mg(cal, truth), cal.quality.predicted_rms_error_mg);
+        "(predicted {:.3f} mg){}\n",
+        a.truth, calib::achieved_rms_error_mg(cal, truth, reference),
+        cal.quality.predicted_rms_error_mg,
+        cal.temperature ? fmt::format(" at {:.1f} C", reference) : "");
+    for (double temp : a.at_temps) {
+      std::cerr << fmt::format("achieved error at {:.1f} C: {:.3f} mg (predicted {:.3f} mg)\n",
+                               temp, calib::achieved_rms_error_mg(cal, truth, temp),
+                               cal.predicted_rms_error_mg(temp));
+    }
   }
   const bool accepted = r.accepted && (!gyro || gyro->accepted);
   if (!accepted && !a.emit_rejected) {
-    std::cerr << "accelcal: " << in.file.source << ": no acceptable calibration: "
+    std::cerr << "accelcal: " << sources << ": no acceptable calibration: "
               << (r.accepted ? "gyro: " + gyro->reason : r.reason) << '\n';
     return kExitRejected;
   }
@@ -204,13 +314,28 @@ const bool registered = register_command({
     "Solve a calibration from a recording: JSON on stdout, a summary on stderr",
     [](CLI::App& sub) -> std::function<int()> {
       auto a = std::make_shared<SolveArgs>();
-      sub.add_option("FILE", a->input,
-                     "samples: t ax ay az [gx gy gz] [temp] per line, or - for stdin")
+      sub.add_option("FILE", a->inputs,
+                     "samples: t ax ay az [gx gy gz] [temp_c] per line, or - for stdin; several "
+                     "recordings (each with temp_c, e.g. one cold, one warm) are solved as one")
           ->required();
+      sub.add_option("--temperature", a->temperature,
+                     "auto (default: temperature terms when the holds have temperatures) or off "
+                     "(temperature-blind)");
+      sub.add_option("--at-temp", a->at_temps,
+                     "print the predicted error (and with --truth the achieved one) at these "
+                     "temperatures, C");
       sub.add_option("--model", a->model, "auto (default), paper, bias-scale or full");
       sub.add_option("--units", a->units,
                      "g, mps2, counts or raw (default: the file's '# units:' comment, else a "
                      "guess from the magnitudes)");
+      auto* range = sub.add_option(
+          "--range-g", a->range_g,
+          "full-scale range of the chip for --units counts: 2, 4, 8 or 16 (default 2); the "
+          "priors scale with it");
+      auto* cpg = sub.add_option("--counts-per-g", a->counts_per_g,
+                                 "what one g reads, for --units counts or raw (instead of "
+                                 "--range-g, e.g. for another chip)");
+      range->excludes(cpg);
       auto* g = sub.add_option("--gravity", a->gravity, "local gravity, m/s^2 (default 9.80665)");
       auto* lat = sub.add_option("--latitude", a->latitude,
                                  "latitude in degrees: local gravity from WGS-84");
