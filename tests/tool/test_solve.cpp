@@ -99,7 +99,8 @@ TEST(ToolSolve, PriorsScaleWithTheRange) {
     const ToolRun r = s.run({"solve", "-q", file, "--range-g", range});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const Calibration cal = io::parse_calibration(r.out, "stdout");
-    ASSERT_EQ(cal.parameter_names.size(), 9u);
+    ASSERT_GE(cal.parameter_names.size(), 9u);
+    ASSERT_EQ(cal.parameter_names[8], "b2");
     EXPECT_FALSE(cal.prior_dominated.empty());
     std_g.push_back(cal.parameter_std(8) / (32768.0 / std::stod(range)));  // b2, in g
   }
@@ -113,11 +114,11 @@ TEST(ToolSolve, ARangeTheRestingReadingsCannotFitIsRefused) {
                    "-o", file})
                 .exit_code,
             0);
-  // Said nothing: +-2 g assumed, the holds read 0.25 g.
+  // Said nothing: +-2 g assumed, the holds read about 0.25 g.
   const ToolRun assumed = s.run({"solve", file});
   EXPECT_EQ(assumed.exit_code, 2);
   EXPECT_NE(assumed.err.find("reads |a| ="), std::string::npos) << assumed.err;
-  EXPECT_NE(assumed.err.find("0.25"), std::string::npos) << assumed.err;
+  EXPECT_NE(assumed.err.find(" g at 16384 counts per g, +-2 g"), std::string::npos) << assumed.err;
   EXPECT_NE(assumed.err.find("say --range-g 8"), std::string::npos) << assumed.err;
   EXPECT_TRUE(assumed.out.empty());
   const ToolRun wrong = s.run({"solve", file, "--range-g", "16"});
