@@ -55,7 +55,8 @@ mark() { cursor=$(journalctl -n 1 -o export --no-pager | sed -n 's/^__CURSOR=//p
 journal_since_mark() { journalctl -u "$unit" --after-cursor "$cursor" -o cat --no-pager; }
 expect_journal() {  # ERE: a line of accelcald's journal since the mark
   local line
-  line=$(journal_since_mark | grep -E -m1 -- "$1") || fail "no journal line matching '$1' since the mark"
+  # Not `journalctl | grep -m1`: grep ending early would SIGPIPE journalctl (pipefail).
+  line=$(grep -E -m1 -- "$1" <<<"$(journal_since_mark)") || fail "no journal line matching '$1' since the mark"
   echo "  journal: $line"
 }
 # What the install guide says, whitespace and Markdown backticks flattened (a figure of the
@@ -219,10 +220,10 @@ boot2() {
   expect_prop $unit NRestarts 0
   boots=$(journalctl --list-boots --no-pager | wc -l)
   ((boots >= 2)) || fail "the journal knows $boots boot(s)"
-  journalctl -b -1 -u $unit -o cat --no-pager | grep -q 'Watchdog timeout' ||
+  grep -q 'Watchdog timeout' <<<"$(journalctl -b -1 -u $unit -o cat --no-pager)" ||
     fail "the first boot's journal (watchdog) is not kept"
   cursor=""
-  line=$(journalctl -b -u $unit -o cat --no-pager | grep -E -m1 'info: calibration: .*created') ||
+  line=$(grep -E -m1 'info: calibration: .*created' <<<"$(journalctl -b -u $unit -o cat --no-pager)") ||
     fail "no 'calibration: ... created' line at this boot"
   echo "  journal: $line"
   [[ $(calibration_sha) == $(cat "$res/calibration.sha256") ]] || fail "the calibration changed across the reboot"
