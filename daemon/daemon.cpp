@@ -11,19 +11,12 @@
 #include "accelcal/gravity.hpp"
 #include "daemon/systemd_notify.hpp"
 #include "io/calibration_json.hpp"
+#include "protocol/sample_time.hpp"
 #include "sensor/clock.hpp"
 
 namespace accelcal::daemon {
 
 namespace {
-
-std::int64_t realtime_minus_monotonic_ns() {
-  timespec real{}, mono{};
-  ::clock_gettime(CLOCK_REALTIME, &real);
-  ::clock_gettime(CLOCK_MONOTONIC, &mono);
-  return (static_cast<std::int64_t>(real.tv_sec) - mono.tv_sec) * 1'000'000'000 +
-         (real.tv_nsec - mono.tv_nsec);
-}
 
 // Nominal g -> m/s^2 when there is no calibration: the reading scaled, "calibrated": false.
 constexpr double kNominalScale = kStandardGravity;
@@ -218,7 +211,7 @@ void Daemon::on_sample(const sensor::RawSample& raw, std::int64_t t_mono_ns) {
   protocol::Sample& out = latest_sample_;
   out.seq = raw.seq;
   out.t_mono_ns = t_mono_ns;
-  out.time_unix_s = static_cast<double>(t_mono_ns + realtime_minus_monotonic_ns()) * 1e-9;
+  out.time_unix_s = protocol::wall_time_s(t_mono_ns);
   const Eigen::Vector3d acc =
       calibration_ ? corrector_.apply(s.v, s.temp_c) : Eigen::Vector3d(s.v * kNominalScale);
   if (!acc.allFinite()) {

@@ -7,7 +7,8 @@ add_library(accelcal_protocol STATIC
   command.cpp
   connection.cpp
   messages.cpp
-  sample_ring.cpp)
+  sample_ring.cpp
+  sample_time.cpp)
 add_library(accelcal::protocol ALIAS accelcal_protocol)
 target_include_directories(accelcal_protocol PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/lib>
                            $<INSTALL_INTERFACE:${ACCELCAL_INSTALL_INCLUDEDIR}>)
@@ -15,4 +16,5 @@ target_link_libraries(accelcal_protocol PUBLIC accelcal::core nlohmann_json::nlo
                       PRIVATE fmt::fmt $<BUILD_INTERFACE:accelcal_warnings>)
 set_target_properties(accelcal_protocol PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME protocol)
 install(FILES binary_sample.hpp codec.hpp command.hpp connection.hpp messages.hpp sample_ring.hpp
+              sample_time.hpp
         DESTINATION ${ACCELCAL_INSTALL_INCLUDEDIR}/protocol COMPONENT dev)

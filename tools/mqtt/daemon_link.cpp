@@ -1,30 +1,18 @@
 #include "daemon_link.hpp"
 
 #include <spdlog/spdlog.h>
-#include <time.h>
 
-#include <cstdint>
 #include <variant>
 
 #include "accelcal/error.hpp"
 #include "protocol/codec.hpp"
+#include "protocol/sample_time.hpp"
 
 namespace accelcal::mqtt {
 
 namespace {
 // Lines handled per readable event before the loop looks at its other sockets.
 constexpr int kMaxLinesPerRead = 4096;
-
-// CLOCK_REALTIME at the CLOCK_MONOTONIC instant `t_mono_ns`, in s since 1970 (as the daemon
-// computes SAMPLE's `time`).
-double wall_time_s(std::int64_t t_mono_ns) {
-  timespec real{}, mono{};
-  ::clock_gettime(CLOCK_REALTIME, &real);
-  ::clock_gettime(CLOCK_MONOTONIC, &mono);
-  const std::int64_t offset_ns =
-      (real.tv_sec - mono.tv_sec) * 1'000'000'000LL + (real.tv_nsec - mono.tv_nsec);
-  return static_cast<double>(t_mono_ns + offset_ns) * 1e-9;
-}
 }  // namespace
 
 DaemonLink::DaemonLink(DaemonConfig config, DaemonCallbacks callbacks)
@@ -93,9 +81,8 @@ void DaemonLink::handle_readable() {
     if (!item)
       return;
     if (auto* sample = std::get_if<protocol::Sample>(&*item)) {
-      // A record has no wall clock: the daemon's is its monotonic time plus the host's
-      // realtime - monotonic offset, which is this host's too.
-      sample->time_unix_s = wall_time_s(sample->t_mono_ns);
+      // A record has no wall clock: computed as the daemon does, on the same host.
+      sample->time_unix_s = protocol::wall_time_s(sample->t_mono_ns);
       if (callbacks_.sample)
         callbacks_.sample(*sample);
     } else {
