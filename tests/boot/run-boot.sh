@@ -38,40 +38,12 @@ t_start=$SECONDS
 deadline=$((SECONDS + timeout_s))
 
 # --- what the host needs (the same packages as tests/vm) ---------------------------------
-need_install=0
-for tool in qemu-system-x86_64 busybox cpio modinfo; do
-  command -v "$tool" >/dev/null 2>&1 || need_install=1
-done
-[[ -f /usr/src/linux-source-6.1.tar.xz ]] || need_install=1
-if ((need_install)); then
-  log "installing the VM packages (tools/install-deps.sh --vm)"
-  "$source_dir/tools/install-deps.sh" --vm >&2 || fail "tools/install-deps.sh --vm failed"
-fi
-busybox=$(command -v busybox) || fail "busybox missing"
-file "$busybox" 2>/dev/null | grep -q 'statically linked' ||
-  [[ $(dpkg-query -W -f='${Status}' busybox-static 2>/dev/null) == *"ok installed" ]] ||
-  fail "$busybox is not the static busybox (install busybox-static)"
+source "$source_dir/tests/vm/host-lib.sh"
+vm_host_packages qemu-system-x86_64 busybox cpio modinfo
+vm_static_busybox
 [[ $(id -u) -eq 0 ]] || fail "the boot test runs as root (mmdebstrap --mode=root, the image's owners)"
-
-kver=""
-for image in $(ls /boot/vmlinuz-* 2>/dev/null | sort -V); do
-  v=${image#/boot/vmlinuz-}
-  [[ -f /lib/modules/$v/modules.dep && -f /lib/modules/$v/build/Makefile ]] && kver=$v
-done
-[[ -n $kver ]] || fail "no /boot/vmlinuz-* with matching /lib/modules/*/build (install linux-image-amd64 linux-headers-amd64)"
-kernel=/boot/vmlinuz-$kver
-
-if ! probe=$(echo quit | timeout 60 qemu-system-x86_64 -machine none -nodefaults -display none \
-  -monitor stdio 2>&1); then
-  cat >&2 <<EOF
-run-boot: ############################################################################
-run-boot: SKIPPED: qemu-system-x86_64 cannot start on this machine, so the boot test did
-run-boot: NOT run. QEMU said:
-$(echo "$probe" | sed "s/^/run-boot:   /")
-run-boot: ############################################################################
-EOF
-  exit 77
-fi
+vm_kernel
+vm_qemu_or_skip run-boot "the boot test"
 
 results=$build_dir/boot-results
 rm -rf "$results"

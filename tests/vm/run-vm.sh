@@ -41,43 +41,14 @@ now() { date +%s.%N; }
 elapsed() { awk -v s="$1" -v e="$(now)" 'BEGIN { printf "%.1f", e - s }'; }
 
 # --- what the harness needs -------------------------------------------------------------
-need_install=0
-for tool in qemu-system-x86_64 busybox cpio modinfo i2cget gpioinfo; do
-  command -v "$tool" >/dev/null 2>&1 || need_install=1
-done
-[[ -f /usr/src/linux-source-6.1.tar.xz ]] || need_install=1
-if ((need_install)); then
-  log "installing the VM packages (tools/install-deps.sh --vm)"
-  "$source_dir/tools/install-deps.sh" --vm >&2 || fail "tools/install-deps.sh --vm failed"
-fi
+source "$here/host-lib.sh"
+vm_host_packages qemu-system-x86_64 busybox cpio modinfo i2cget gpioinfo
 for tool in qemu-system-x86_64 cpio modinfo i2cget gpioinfo; do
   command -v "$tool" >/dev/null 2>&1 || fail "$tool missing after installing the VM packages"
 done
-busybox=$(command -v busybox) || fail "busybox missing"
-file "$busybox" 2>/dev/null | grep -q 'statically linked' || [[ $(dpkg-query -W -f='${Status}' busybox-static 2>/dev/null) == *"ok installed" ]] \
-  || fail "$busybox is not the static busybox (install busybox-static)"
-
-# The newest installed kernel that has both its modules and its headers (for gpio-sim).
-kver=""
-for image in $(ls /boot/vmlinuz-* 2>/dev/null | sort -V); do
-  v=${image#/boot/vmlinuz-}
-  [[ -f /lib/modules/$v/modules.dep && -f /lib/modules/$v/build/Makefile ]] && kver=$v
-done
-[[ -n $kver ]] || fail "no /boot/vmlinuz-* with matching /lib/modules/*/build (install linux-image-amd64 linux-headers-amd64)"
-kernel=/boot/vmlinuz-$kver
-
-# --- QEMU must be able to start at all; this is the only reason to skip ------------------
-if ! probe=$(echo quit | timeout 60 qemu-system-x86_64 -machine none -nodefaults -display none \
-  -monitor stdio 2>&1); then
-  cat >&2 <<EOF
-run-vm[$name]: ############################################################################
-run-vm[$name]: SKIPPED: qemu-system-x86_64 cannot start on this machine, so the real-kernel
-run-vm[$name]: tests did NOT run. QEMU said:
-$(echo "$probe" | sed "s/^/run-vm[$name]:   /")
-run-vm[$name]: ############################################################################
-EOF
-  exit 77
-fi
+vm_static_busybox
+vm_kernel
+vm_qemu_or_skip "run-vm[$name]" "the real-kernel tests"
 
 # --- cached artifacts: gpio-sim module and initramfs ------------------------------------
 cache=${ACCELCAL_VM_CACHE:-${XDG_CACHE_HOME:-${HOME:-/tmp}/.cache}/accelcal}
