@@ -62,4 +62,10 @@ std::optional<T> wait_for(protocol::Connection& c, std::chrono::milliseconds tim
   return std::nullopt;
 }
 
+// Asks for STATUS on `c` and returns the reply (nullopt: none within 5 s).
+inline std::optional<protocol::Status> ask_status(protocol::Connection& c) {
+  c.send_line("?STATUS;\n");
+  return wait_for<protocol::Status>(c, 5s);
+}
+
 }  // namespace accelcal::test

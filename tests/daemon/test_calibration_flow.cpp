@@ -167,8 +167,7 @@ TEST(DaemonCalibration, StoredCalibrationSurvivesARestartAndCancelKeepsIt) {
     DaemonProcess daemon(dir.path(), config);
     ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
     auto c = daemon.connect();
-    c.send_line("?STATUS;\n");
-    const auto status = wait_for<protocol::Status>(c, 5s);
+    const auto status = ask_status(c);
     ASSERT_TRUE(status);
     EXPECT_TRUE(status->calibrated);
     EXPECT_EQ(status->calibration_created_utc.value_or(""), previous.created_utc);
@@ -208,8 +207,7 @@ TEST(DaemonCalibration, CorruptedStoredFileIsMovedAsideAndTheDaemonRunsUncalibra
   DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
   ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
   auto c = daemon.connect();
-  c.send_line("?STATUS;\n");
-  const auto status = wait_for<protocol::Status>(c, 5s);
+  const auto status = ask_status(c);
   ASSERT_TRUE(status);
   EXPECT_FALSE(status->calibrated);
   ASSERT_TRUE(status->calibration_note);
@@ -235,8 +233,7 @@ TEST(DaemonCalibration, AStoredCalibrationFromAnotherRangeIsRefusedAndKept) {
   DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
   ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
   auto c = daemon.connect();
-  c.send_line("?STATUS;\n");
-  const auto status = wait_for<protocol::Status>(c, 5s);
+  const auto status = ask_status(c);
   ASSERT_TRUE(status);
   EXPECT_FALSE(status->calibrated);
   ASSERT_TRUE(status->calibration_note) << daemon.log();

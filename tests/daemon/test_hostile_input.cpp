@@ -60,8 +60,7 @@ TEST(DaemonHostileInput, StoredCalibrationWithANumberNoDoubleHoldsIsMovedAsideAt
   DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
   ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
   auto c = daemon.connect();
-  c.send_line("?STATUS;\n");
-  const auto status = wait_for<protocol::Status>(c, 5s);
+  const auto status = ask_status(c);
   ASSERT_TRUE(status);
   EXPECT_FALSE(status->calibrated);
   ASSERT_TRUE(status->calibration_note) << daemon.log();
@@ -107,8 +106,7 @@ TEST(DaemonHostileInput, SpecialFileAsStoredCalibrationStartsUncalibratedWithANo
     DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
     ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
     auto c = daemon.connect();
-    c.send_line("?STATUS;\n");
-    const auto status = wait_for<protocol::Status>(c, 5s);
+    const auto status = ask_status(c);
     ASSERT_TRUE(status) << daemon.log();
     EXPECT_FALSE(status->calibrated);
     ASSERT_TRUE(status->calibration_note) << daemon.log();

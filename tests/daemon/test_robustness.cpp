@@ -148,8 +148,7 @@ duration_s = 20.0
   const auto resumed = wait_for<protocol::Sample>(c, 5s);
   ASSERT_TRUE(resumed);
   EXPECT_GT(resumed->seq, first->seq);
-  c.send_line("?STATUS;\n");
-  const auto status = wait_for<protocol::Status>(c, 5s);
+  const auto status = ask_status(c);
   ASSERT_TRUE(status);
   EXPECT_GE(status->sensor_resets, 2u);  // the first start and the recovery
   EXPECT_GT(status->sensor_errors, 0u);
