@@ -17,7 +17,9 @@ packages=(
   # subscriber, openssl for test certificates, and the real gpsd clients it serves.
   libmosquitto-dev mosquitto mosquitto-clients openssl gpsd-clients python3-gps
   python3-matplotlib chromium   # the report (docs/report.md) and its browser test
-  clang   # the libFuzzer harnesses (fuzz/, tools/ci/fuzz.sh): clang's fuzzer and sanitizers
+  # The libFuzzer harnesses (fuzz/, tools/ci/fuzz.sh): clang, and its fuzzer and sanitizer
+  # runtimes (libclang-rt-dev is only a Recommends of clang's, not installed below).
+  clang libclang-rt-dev
 )
 if [[ "${1:-}" == "--vm" ]]; then
   packages+=(qemu-system-x86 linux-image-amd64 linux-headers-amd64 linux-source-6.1
