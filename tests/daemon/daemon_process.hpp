@@ -6,10 +6,12 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "accelcal/calibration.hpp"
@@ -63,6 +65,15 @@ std::optional<T> wait_for(protocol::Connection& c, std::chrono::milliseconds tim
 }
 
 // Asks for STATUS on `c` and returns the reply (nullopt: none within 5 s).
+// A STATUS counter ("driver" or "server" list) by its name; nullopt when it is not there.
+inline std::optional<std::uint64_t> counter(
+    const std::vector<std::pair<std::string, std::uint64_t>>& list, const std::string& name) {
+  for (const auto& [n, v] : list)
+    if (n == name)
+      return v;
+  return std::nullopt;
+}
+
 inline std::optional<protocol::Status> ask_status(protocol::Connection& c) {
   c.send_line("?STATUS;\n");
   return wait_for<protocol::Status>(c, 5s);

@@ -46,14 +46,6 @@ TEST(DaemonProtocol, GreetsWithVersionAndAnswersStatus) {
   EXPECT_DOUBLE_EQ(status->rate_hz, 100.0);
 }
 
-std::optional<std::uint64_t> counter(const std::vector<std::pair<std::string, std::uint64_t>>& list,
-                                     const std::string& name) {
-  for (const auto& [n, v] : list)
-    if (n == name)
-      return v;
-  return std::nullopt;
-}
-
 // Issue 11 item 7: STATUS carried 2 of the driver's 14 counters. Every one is there by its
 // name, agrees with the fields derived from it, and is documented in docs/protocol.md; so are
 // the server's.

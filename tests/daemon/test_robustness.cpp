@@ -3,6 +3,8 @@
 #include <signal.h>
 #include <sys/socket.h>
 
+#include <cstdint>
+#include <iostream>
 #include <thread>
 
 #include "accelcal/error.hpp"
@@ -79,30 +81,59 @@ TEST(DaemonRobustness, ClientThatStopsReadingIsDroppedAndOthersLoseNothing) {
   EXPECT_EQ(status->clients, 1);
 }
 
+// The sequence gap around the first OVERFLOW notice is the samples the server dropped for this
+// client plus any the sensor lost itself: at x20 its FIFO holds about 40 ms, which a loaded
+// machine can stall the daemon for (the driver counts those in "dropped_samples", and the sequence
+// jumps by as many). Every run's gap must lie between the notice's count and that plus the
+// sensor's losses; the exact count is checked on a run in which the sensor lost nothing, and up
+// to five runs are made to get one.
 TEST(DaemonRobustness, SlowReaderIsToldHowManySamplesItLost) {
-  TempDir dir;
-  DaemonProcess daemon(dir.path(),
-                       with_socket_limits(dir.path(), "queue_messages = 8\ndrop_limit = 100000\n"));
-  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
-  auto slow = daemon.connect();
-  const int small = 4096;
-  ::setsockopt(slow.fd(), SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
-  slow.send_line("?WATCH={\"enable\":true};\n");
-  std::this_thread::sleep_for(1s);  // fall behind
-  std::optional<protocol::Overflow> overflow;
-  std::optional<std::uint64_t> before, after;
-  for (int i = 0; i < 20000 && !after; ++i) {
-    auto m = slow.read(2s);
-    ASSERT_TRUE(m);
-    if (auto* s = std::get_if<protocol::Sample>(&*m))
-      (overflow ? after : before) = s->seq;
-    if (auto* o = std::get_if<protocol::Overflow>(&*m); o && !overflow)
-      overflow = *o;
+  constexpr int kRuns = 5;
+  for (int run = 1; run <= kRuns; ++run) {
+    TempDir dir;
+    DaemonProcess daemon(
+        dir.path(), with_socket_limits(dir.path(), "queue_messages = 8\ndrop_limit = 100000\n"));
+    ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+    auto control = daemon.connect();  // not watching: it is never behind
+    const auto first_status = ask_status(control);
+    ASSERT_TRUE(first_status);
+    auto slow = daemon.connect();
+    const int small = 4096;
+    ::setsockopt(slow.fd(), SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+    slow.send_line("?WATCH={\"enable\":true};\n");
+    std::this_thread::sleep_for(1s);  // fall behind
+    std::optional<protocol::Overflow> overflow;
+    std::optional<std::uint64_t> before, after;
+    for (int i = 0; i < 20000 && !after; ++i) {
+      auto m = slow.read(5s);
+      ASSERT_TRUE(m);
+      if (auto* s = std::get_if<protocol::Sample>(&*m))
+        (overflow ? after : before) = s->seq;
+      if (auto* o = std::get_if<protocol::Overflow>(&*m); o && !overflow)
+        overflow = *o;
+    }
+    ASSERT_TRUE(overflow);
+    ASSERT_TRUE(before && after);
+    const auto last_status = ask_status(control);
+    ASSERT_TRUE(last_status);
+    const auto lost_before = counter(first_status->driver, "dropped_samples");
+    const auto lost_after = counter(last_status->driver, "dropped_samples");
+    ASSERT_TRUE(lost_before && lost_after);
+    // A superset of what the sensor lost between the two samples: all it lost while watched.
+    const std::uint64_t sensor_lost = *lost_after - *lost_before;
+    const std::uint64_t gap = *after - *before - 1;
+    EXPECT_GE(gap, overflow->dropped) << "run " << run;
+    EXPECT_LE(gap, overflow->dropped + sensor_lost) << "run " << run;
+    if (sensor_lost == 0) {
+      // Exactly the samples between the last one before the notice and the first after it.
+      EXPECT_EQ(gap, overflow->dropped) << "run " << run;
+      return;
+    }
+    std::cerr << "run " << run << ": the sensor itself lost " << sensor_lost
+              << " samples (a stalled daemon), so the exact count is checked on another run\n";
   }
-  ASSERT_TRUE(overflow);
-  ASSERT_TRUE(before && after);
-  // Exactly the samples between the last one before the notice and the first after it.
-  EXPECT_EQ(*after - *before - 1, overflow->dropped);
+  FAIL() << "the sensor lost samples in each of " << kRuns
+         << " runs: the exact count was never checked";
 }
 
 TEST(DaemonRobustness, VanishingClientsDoNotDisturbTheDaemon) {
