@@ -4,13 +4,16 @@
 #include <signal.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <ctime>
 
 #include "accelcal/error.hpp"
 #include "accelcal/gravity.hpp"
 #include "daemon/systemd_notify.hpp"
 #include "io/calibration_json.hpp"
+#include "io/utc_time.hpp"
 #include "protocol/sample_time.hpp"
 #include "sensor/clock.hpp"
 
@@ -33,6 +36,7 @@ Daemon::Daemon(Config config, DaemonOptions options)
 
   store_.emplace(config_.calibration.state_directory,
                  static_cast<std::size_t>(config_.calibration.history));
+  hold_store_.emplace(store_->directory());
 
   SessionHooks hooks;
   hooks.progress = [this](const protocol::CalProgress& p) {
@@ -53,6 +57,7 @@ Daemon::Daemon(Config config, DaemonOptions options)
       sensor_->simulated()->session_started();
   };
   hooks.ended = [this] {
+    health_.restart_window();  // the session's stream is no in-service evidence
     if (sensor_ && sensor_->simulated())
       sensor_->simulated()->session_ended();
   };
@@ -61,11 +66,16 @@ Daemon::Daemon(Config config, DaemonOptions options)
       sensor_->simulated()->guidance(up, n);
   };
   hooks.store = [this](const Calibration& cal) { return store(cal); };
+  hooks.holds = [this](const std::vector<Orientation>& fresh,
+                       const std::vector<calib::KeptHoldVerdict>& verdicts) {
+    keep_holds(fresh, verdicts);
+  };
   solver_ = std::make_unique<SolverWorker>(loop_);
   session_ = std::make_unique<Session>(config_.calibration, config_.gravity(), std::move(hooks),
                                        session_clock_, *solver_);
 
   load_stored_calibration();
+  load_kept_holds();
 
   std::optional<int> inherited = systemd::take_listening_socket();
   server_ = std::make_unique<Server>(
@@ -138,15 +148,20 @@ void Daemon::reload() {
     server_->update_limits(next.socket);  // first: an unknown group changes nothing
     spdlog::set_level(spdlog::level::from_str(next.logging.level));
     session_->configure(next.calibration, next.gravity());
-    if (next.calibration.state_directory != config_.calibration.state_directory)
+    const bool moved = next.calibration.state_directory != config_.calibration.state_directory;
+    if (moved) {
       store_.emplace(next.calibration.state_directory,
                      static_cast<std::size_t>(next.calibration.history));
+      hold_store_.emplace(store_->directory());
+    }
     const auto sensor = config_.sensor;
     const auto sim = config_.sim;
     config_ = std::move(next);
     config_.sensor = sensor;  // the running sensor stays as it was started
     config_.sim = sim;
     load_stored_calibration();
+    if (moved)
+      load_kept_holds();
     report("configuration reloaded from " + options_.config_path);
   } catch (const Error& e) {
     report(std::string("reload failed, keeping the running configuration: ") + e.what());
@@ -187,9 +202,52 @@ void Daemon::load_stored_calibration() {
   use_calibration(std::move(loaded.calibration));
 }
 
+void Daemon::load_kept_holds() {
+  io::HoldLoadResult loaded = hold_store_->load();
+  if (!loaded.error.empty())
+    report(
+        fmt::format("kept holds unusable: {}; the next session starts without them", loaded.error));
+  kept_holds_ = std::move(loaded.holds);
+  std::vector<Orientation> kept;
+  for (const auto& k : kept_holds_)
+    kept.push_back(k.hold);
+  if (!kept.empty())
+    spdlog::info("kept holds: {} from earlier sessions in {}", kept.size(),
+                 hold_store_->path().string());
+  session_->set_kept_holds(std::move(kept));
+}
+
+void Daemon::keep_holds(const std::vector<Orientation>& fresh,
+                        const std::vector<calib::KeptHoldVerdict>& verdicts) {
+  std::vector<io::KeptHold> next;
+  for (const auto& v : verdicts) {
+    if (v.used && v.index < kept_holds_.size())
+      next.push_back(kept_holds_[v.index]);
+  }
+  const std::string now = io::utc_timestamp();
+  for (const auto& o : fresh) {
+    if (std::isfinite(o.temp_c))  // a hold without a temperature cannot be pooled later
+      next.push_back(io::KeptHold{o, now});
+  }
+  const auto dropped = std::count_if(verdicts.begin(), verdicts.end(),
+                                     [](const calib::KeptHoldVerdict& v) { return !v.used; });
+  try {
+    hold_store_->save(next);
+    spdlog::info("kept holds: {} in {} ({} new, {} dropped, at most {})",
+                 std::min(next.size(), io::HoldStore::kMaxKeptHolds), hold_store_->path().string(),
+                 fresh.size(), dropped, io::HoldStore::kMaxKeptHolds);
+  } catch (const Error& e) {
+    report(std::string("could not keep the session's holds: ") + e.what());
+    return;
+  }
+  load_kept_holds();
+}
+
 void Daemon::use_calibration(std::optional<Calibration> cal) {
   calibration_ = std::move(cal);
   corrector_ = calibration_ ? calib::Corrector(*calibration_) : calib::Corrector();
+  health_.set_calibration(calibration_);
+  health_report_.reset();  // a verdict on the previous calibration says nothing of this one
   session_->set_calibrated(calibration_.has_value());
 }
 
@@ -208,6 +266,10 @@ std::string Daemon::store(const Calibration& cal) {
 void Daemon::on_sample(const sensor::RawSample& raw, std::int64_t t_mono_ns) {
   const Sample s = sensor::to_sample(raw);  // nominal g
   session_->push(s);
+  if (session_->state() == SessionState::kStreaming) {
+    if (const auto report = health_.push(s))
+      on_health(*report, t_mono_ns);
+  }
   protocol::Sample& out = latest_sample_;
   out.seq = raw.seq;
   out.t_mono_ns = t_mono_ns;
@@ -230,6 +292,29 @@ void Daemon::on_sample(const sensor::RawSample& raw, std::int64_t t_mono_ns) {
   ++samples_;
   have_sample_ = true;
   server_->publish_sample(out);
+}
+
+void Daemon::on_health(const calib::HealthReport& r, std::int64_t t_mono_ns) {
+  protocol::Health h;
+  h.verdict = calib::to_string(r.verdict);
+  h.why = r.why;
+  h.residual_mg = r.residual_mg;
+  h.spread_mg = r.spread_mg;
+  if (std::isfinite(r.temp_c))
+    h.temp_c = r.temp_c;
+  if (calibration_ && std::isfinite(r.predicted_error_mg))
+    h.predicted_error_mg = r.predicted_error_mg;
+  h.samples = r.samples;
+  h.time_unix_s = protocol::wall_time_s(t_mono_ns);
+  const bool changed = !health_report_ || health_report_->verdict != h.verdict;
+  health_report_ = h;
+  if (changed) {
+    if (r.verdict == calib::HealthVerdict::kOk)
+      spdlog::info("health: ok: {}", h.why);
+    else
+      spdlog::warn("health: {}: {}", h.verdict, h.why);
+  }
+  server_->broadcast(h);
 }
 
 void Daemon::on_sensor_health(SensorHealth health, const std::string& message) {
@@ -312,6 +397,7 @@ protocol::Status Daemon::status() const {
   }
   s.calibration_note = calibration_note_;
   s.message = last_message_;
+  s.health = health_report_;
   return s;
 }
 

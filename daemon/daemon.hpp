@@ -10,6 +10,7 @@
 
 #include "accelcal/calibration.hpp"
 #include "calib/corrector.hpp"
+#include "calib/health_monitor.hpp"
 #include "daemon/config.hpp"
 #include "daemon/event_loop.hpp"
 #include "daemon/gpio_link.hpp"
@@ -20,6 +21,7 @@
 #include "daemon/session_clock.hpp"
 #include "daemon/solver_worker.hpp"
 #include "io/calibration_store.hpp"
+#include "io/hold_store.hpp"
 #include "protocol/messages.hpp"
 
 namespace accelcal::daemon {
@@ -44,7 +46,11 @@ class Daemon {
   void on_signal();
   void reload();
   void load_stored_calibration();
+  void load_kept_holds();
+  void keep_holds(const std::vector<Orientation>& fresh,
+                  const std::vector<calib::KeptHoldVerdict>& verdicts);
   void on_sample(const sensor::RawSample& raw, std::int64_t t_mono_ns);
+  void on_health(const calib::HealthReport& report, std::int64_t t_mono_ns);
   void on_sensor_health(SensorHealth health, const std::string& message);
   void on_command(ClientId client, const protocol::Command& command);
   std::string store(const Calibration& cal);
@@ -60,8 +66,13 @@ class Daemon {
   SignalFd signals_;
   TimerFd watchdog_timer_;
   std::optional<io::CalibrationStore> store_;
-  std::optional<Calibration> calibration_;  // the stored one in use
+  std::optional<io::HoldStore> hold_store_;  // holds.json beside calibration.json
+  std::vector<io::KeptHold> kept_holds_;     // oldest first
+  std::optional<Calibration> calibration_;   // the stored one in use
   calib::Corrector corrector_;
+  // Outside sessions: |a| against g over still windows (docs/detector.md#health).
+  calib::HealthMonitor health_;
+  std::optional<protocol::Health> health_report_;  // the latest check (STATUS, HEALTH)
   std::optional<std::string> last_message_;
   std::optional<std::string> calibration_note_;  // why the stored one is not in use
   // The latest sample, built in place by on_sample and published from here (?POLL answers it).

@@ -111,6 +111,7 @@ ControlOutcome Session::start(std::string_view /*source*/) {
   solve_set_.emplace(calib::OrientationSetOptions{.max_angle_deg = kSolveMergeAngleDeg});
   have_start_t_ = false;
   latest_.reset();
+  latest_kept_.clear();
   solved_orientations_ = 0;
   resolve_pending_ = false;
   wanted_job_ = 0;
@@ -185,6 +186,7 @@ void Session::submit(bool final) {
   job.id = next_job_id_++;
   job.final = final;
   job.orientations = solve_set_->accepted();
+  job.kept = kept_;
   job.options = solver_options();
   wanted_job_ = job.id;
   resolve_pending_ = false;
@@ -206,10 +208,11 @@ void Session::on_solved(SolveOutcome outcome) {
   }
   spdlog::debug("solved {} orientations in {:.3f} s", outcome.orientations, outcome.seconds);
   if (outcome.final) {
-    conclude(*outcome.result);
+    conclude(*outcome.result, outcome.kept);
     return;
   }
   latest_ = *outcome.result;
+  latest_kept_ = outcome.kept;
   solved_orientations_ = outcome.orientations;
   const double predicted = latest_->calibration.quality.predicted_rms_error_mg;
   protocol::CalProgress p = progress_base("solution");
@@ -254,7 +257,7 @@ ControlOutcome Session::finish(std::string_view source, const std::string& why) 
   set_state(SessionState::kSolving);
   publish(progress_base("solving"));
   if (latest_ && solved_orientations_ == have && !resolve_pending_ && !worker_.busy()) {
-    conclude(*latest_);  // the running result already covers every orientation
+    conclude(*latest_, latest_kept_);  // the running result already covers every orientation
   } else {
     submit(true);
   }
@@ -272,7 +275,8 @@ ControlOutcome Session::cancel(std::string_view /*source*/, const std::string& w
                             : "calibration cancelled; the stored calibration is kept"};
 }
 
-void Session::conclude(const calib::SolveResult& result) {
+void Session::conclude(const calib::SolveResult& result,
+                       const std::vector<calib::KeptHoldVerdict>& kept) {
   Calibration cal = result.calibration;
   cal.created_utc = io::utc_timestamp();
   cal.sensor = identity_;
@@ -297,6 +301,39 @@ void Session::conclude(const calib::SolveResult& result) {
       reason = "could not store the calibration: " + store_error;
   }
   const bool accepted = reason.empty();
+  // The solver keeps its input order in cal.orientations: the session's holds first, then the
+  // kept ones used. A kept hold the final solve rejected as an outlier is dropped too.
+  const std::vector<Orientation> fresh = solve_set_->accepted();
+  std::vector<calib::KeptHoldVerdict> verdicts = kept;
+  std::size_t kept_used = 0;
+  const auto& records = cal.orientations;
+  for (auto& v : verdicts) {
+    if (!v.used)
+      continue;
+    const std::size_t at = fresh.size() + kept_used++;
+    if (at < records.size() && records[at].rejected) {
+      v.used = false;
+      v.reason = "rejected by the pooled solve: " + records[at].reject_reason;
+    }
+  }
+  kept_used = 0;
+  for (const auto& v : verdicts) {
+    if (v.used)
+      ++kept_used;
+    else
+      spdlog::info("kept hold {} dropped: {}", v.index + 1, v.reason);
+  }
+  if (!kept.empty())
+    spdlog::info("solved with {} of {} kept hold(s) from earlier sessions", kept_used, kept.size());
+  if (accepted && hooks_.holds) {
+    std::vector<Orientation> good;
+    for (std::size_t i = 0; i < fresh.size(); ++i) {
+      if (i < records.size() && records[i].rejected)
+        continue;
+      good.push_back(fresh[i]);
+    }
+    hooks_.holds(good, verdicts);
+  }
   end(protocol::CalResult{accepted,
                           accepted ? fmt::format("stored; predicted error {:.2f} mg", predicted)
                                    : "rejected: " + reason + "; the stored calibration is kept",

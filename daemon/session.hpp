@@ -41,6 +41,11 @@ struct SessionHooks {
   std::function<void(const Eigen::Vector3d& up, std::size_t orientations)> guidance;
   // Makes an accepted calibration the stored one; returns what went wrong (empty: stored).
   std::function<std::string(const Calibration&)> store;
+  // After a stored calibration: the session's accepted holds (`fresh`) and the verdict on each
+  // kept hold it was given (set_kept_holds), so the daemon keeps the fresh ones and the used.
+  std::function<void(const std::vector<Orientation>& fresh,
+                     const std::vector<calib::KeptHoldVerdict>& kept)>
+      holds;
 };
 
 class Session final : public SessionControl {
@@ -54,6 +59,9 @@ class Session final : public SessionControl {
   void configure(const CalibrationConfig& config, double gravity_mps2);
   void set_calibrated(bool calibrated);  // for the indicator
   void set_sensor_identity(SensorIdentity identity) { identity_ = std::move(identity); }
+  // Holds kept from earlier sessions (oldest first): the next session solves with those still
+  // consistent with its own (calib::solve_pooled).
+  void set_kept_holds(std::vector<Orientation> kept) { kept_ = std::move(kept); }
 
   // The sample path: one reading in nominal g. O(1) unless it ends a hold.
   void push(const Sample& sample);
@@ -74,7 +82,7 @@ class Session final : public SessionControl {
   void on_segment(const Segment& segment);
   void submit(bool final);
   void on_solved(SolveOutcome outcome);
-  void conclude(const calib::SolveResult& result);
+  void conclude(const calib::SolveResult& result, const std::vector<calib::KeptHoldVerdict>& kept);
   void end(protocol::CalResult result, bool success);
   void publish(protocol::CalProgress progress);
   protocol::CalProgress progress_base(const char* event) const;
@@ -108,6 +116,8 @@ class Session final : public SessionControl {
   std::size_t solved_orientations_ = 0;  // orientations of the latest running result
   bool resolve_pending_ = false;         // a new orientation arrived while solving
   std::optional<calib::SolveResult> latest_;
+  std::vector<calib::KeptHoldVerdict> latest_kept_;  // latest_'s verdicts on kept_
+  std::vector<Orientation> kept_;
   std::optional<protocol::CalProgress> last_progress_;
   double last_hold_report_t_s_ = -1e9;
   double last_hold_fraction_ = -1.0;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "accelcal/orientation.hpp"
+#include "calib/pooled_solve.hpp"
 #include "calib/solver.hpp"
 
 namespace accelcal::daemon {
@@ -22,6 +23,9 @@ struct SolveJob {
   std::uint64_t id = 0;
   bool final = false;  // the session's last solve (its result may be stored)
   std::vector<Orientation> orientations;
+  // Holds kept from earlier sessions: those consistent with `orientations`' own solution join
+  // it (calib::solve_pooled).
+  std::vector<Orientation> kept;
   calib::SolverOptions options;
 };
 
@@ -30,6 +34,7 @@ struct SolveOutcome {
   bool final = false;
   std::size_t orientations = 0;
   std::optional<calib::SolveResult> result;  // nullopt when solve threw
+  std::vector<calib::KeptHoldVerdict> kept;  // one per SolveJob::kept entry
   std::string error;                         // why it threw
   double seconds = 0.0;                      // wall time of the solve
 };

@@ -72,7 +72,9 @@ void SolverWorker::run() {
     outcome.orientations = job.orientations.size();
     const auto t0 = std::chrono::steady_clock::now();
     try {
-      outcome.result = calib::solve(job.orientations, job.options);
+      calib::PooledSolve pooled = calib::solve_pooled(job.orientations, job.kept, job.options);
+      outcome.result = std::move(pooled.result);
+      outcome.kept = std::move(pooled.kept);
     } catch (const std::exception& e) {
       outcome.error = e.what();
     }

@@ -5,10 +5,12 @@ add_library(accelcal_calib STATIC
   ellipsoid_fit.cpp
   error_metric.cpp
   gyro_calibration.cpp
+  health_monitor.cpp
   hold_statistics.cpp
   model_params.cpp
   next_best.cpp
   orientation_set.cpp
+  pooled_solve.cpp
   priors.cpp
   quality_gate.cpp
   rate_integrator.cpp

@@ -7,6 +7,7 @@ add_library(accelcal_io STATIC
   calibration_store.cpp
   format_error.cpp
   gyro_calibration_json.cpp
+  hold_store.cpp
   json_fields.cpp
   sample_reader.cpp
   sample_writer.cpp

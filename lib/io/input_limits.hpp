@@ -12,6 +12,8 @@ namespace accelcal::io {
 inline constexpr std::size_t kMaxSampleFileBytes = std::size_t{256} << 20;
 // A calibration file is ~2 KiB; its optional report sections stay far below this.
 inline constexpr std::size_t kMaxCalibrationFileBytes = std::size_t{1} << 20;
+// The daemon's kept holds (hold_store.hpp): at most 192 holds of ~220 bytes.
+inline constexpr std::size_t kMaxHoldFileBytes = std::size_t{1} << 20;
 // accelcald.toml, the MQTT bridge's configuration.
 inline constexpr std::size_t kMaxConfigFileBytes = std::size_t{1} << 20;
 // `accelcal simulate --poses` scripts (one pose a line).

@@ -52,6 +52,20 @@ json counters_object(const std::vector<std::pair<std::string, std::uint64_t>>& c
   return j;
 }
 
+json health_object(const Health& m) {
+  json j{{"verdict", m.verdict},     {"why", m.why},         {"residual_mg", m.residual_mg},
+         {"spread_mg", m.spread_mg}, {"samples", m.samples}, {"time", m.time_unix_s}};
+  put_optional(j, "temp_c", m.temp_c);
+  put_optional(j, "predicted_error_mg", m.predicted_error_mg);
+  return j;
+}
+
+json to_json(const Health& m) {
+  json j = health_object(m);
+  j["class"] = "HEALTH";
+  return j;
+}
+
 json to_json(const Status& m) {
   json j{{"class", "STATUS"},
          {"state", m.state},
@@ -71,6 +85,8 @@ json to_json(const Status& m) {
   put_optional(j, "calibration_created", m.calibration_created_utc);
   put_optional(j, "calibration_note", m.calibration_note);
   put_optional(j, "message", m.message);
+  if (m.health)
+    j["health"] = health_object(*m.health);
   return j;
 }
 
@@ -202,6 +218,19 @@ std::vector<std::pair<std::string, std::uint64_t>> counters_from(const json& j, 
   return counters;
 }
 
+Health health_from(const json& j, const char* c) {
+  Health h;
+  h.verdict = field<std::string>(j, c, "verdict");
+  h.why = field<std::string>(j, c, "why");
+  h.residual_mg = field<double>(j, c, "residual_mg");
+  h.spread_mg = field<double>(j, c, "spread_mg");
+  h.samples = field<std::uint64_t>(j, c, "samples");
+  h.time_unix_s = field<double>(j, c, "time");
+  h.temp_c = optional_field<double>(j, c, "temp_c");
+  h.predicted_error_mg = optional_field<double>(j, c, "predicted_error_mg");
+  return h;
+}
+
 Status status_from(const json& j) {
   Status s;
   s.state = field<std::string>(j, "STATUS", "state");
@@ -219,6 +248,12 @@ Status status_from(const json& j) {
   s.calibration_created_utc = optional_field<std::string>(j, "STATUS", "calibration_created");
   s.calibration_note = optional_field<std::string>(j, "STATUS", "calibration_note");
   s.message = optional_field<std::string>(j, "STATUS", "message");
+  if (const auto it = j.find("health"); it != j.end() && !it->is_null()) {
+    if (!it->is_object())
+      throw Error("STATUS field 'health'",
+                  fmt::format("wrong type ({}, expected an object)", it->type_name()));
+    s.health = health_from(*it, "STATUS health");
+  }
   return s;
 }
 
@@ -318,6 +353,8 @@ Message decode(std::string_view line) {
   if (cls == "OVERFLOW")
     return Overflow{field<std::uint64_t>(j, "OVERFLOW", "dropped"),
                     field<std::uint64_t>(j, "OVERFLOW", "total_dropped")};
+  if (cls == "HEALTH")
+    return health_from(j, "HEALTH");
   if (cls == "ERROR")
     return ErrorMessage{field<std::string>(j, "ERROR", "message")};
   throw Error("field 'class'", fmt::format("unknown class \"{}\"", cls));

@@ -26,6 +26,8 @@ const char* class_name(const Message& message) {
           return "OVERFLOW";
         else if constexpr (std::is_same_v<T, SampleRing>)
           return "SAMPLE_RING";
+        else if constexpr (std::is_same_v<T, Health>)
+          return "HEALTH";
         else
           return "ERROR";
       },

@@ -16,7 +16,7 @@ namespace accelcal::protocol {
 
 // Bumped: major on an incompatible change, minor when fields or classes are added.
 inline constexpr int kProtocolMajor = 1;
-inline constexpr int kProtocolMinor = 1;  // 1: WATCH shm, SAMPLE_RING
+inline constexpr int kProtocolMinor = 2;  // 1: WATCH shm, SAMPLE_RING; 2: HEALTH
 
 using Vector3 = std::array<double, 3>;
 
@@ -36,6 +36,19 @@ struct Sample {
   std::optional<Vector3> raw_g;  // the driver's reading in nominal g (only for WATCH raw)
   std::optional<double> temp_c;
   bool calibrated = false;  // false: acc uses the nominal scale, no stored calibration
+};
+
+// In-service health (calib::HealthMonitor): a check of |a| against g over a still window
+// outside calibration sessions; sent to watchers after each check and kept in STATUS.
+struct Health {
+  std::string verdict;       // "ok", "degraded", "recalibrate"
+  std::string why;           // human readable
+  double residual_mg = 0.0;  // |a| - g of the window's mean reading
+  double spread_mg = 0.0;    // its expected 1-sigma spread
+  std::optional<double> temp_c;
+  std::optional<double> predicted_error_mg;  // of the calibration at temp_c
+  std::uint64_t samples = 0;                 // in the window
+  double time_unix_s = 0.0;                  // wall time of the window's end
 };
 
 // The daemon's state, answered to ?STATUS; and sent to watchers on every change.
@@ -58,6 +71,7 @@ struct Status {
   // Why there is no calibration in use although one was stored (bad file moved aside, ...).
   std::optional<std::string> calibration_note;
   std::optional<std::string> message;  // last notable event, human readable
+  std::optional<Health> health;        // the latest health check, once there is one
 };
 
 // Progress of a running calibration session.
@@ -117,7 +131,7 @@ struct ErrorMessage {
 };
 
 using Message = std::variant<Version, Sample, Status, CalProgress, CalResult, CalibrationInfo,
-                             Watch, Overflow, ErrorMessage, SampleRing>;
+                             Watch, Overflow, ErrorMessage, SampleRing, Health>;
 
 // The "class" string of each message type, e.g. "CAL_PROGRESS".
 const char* class_name(const Message& message);

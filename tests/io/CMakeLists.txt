@@ -5,7 +5,8 @@ add_executable(test_io
   test_calibration_file.cpp
   test_calibration_store.cpp
   test_format_doc.cpp
-  test_hostile_files.cpp)
+  test_hostile_files.cpp
+  test_hold_store.cpp)
 target_link_libraries(test_io PRIVATE accelcal::io accelcal_test_common accelcal_warnings
                       GTest::gtest_main)
 target_compile_definitions(test_io PRIVATE

@@ -92,6 +92,42 @@ TEST(Codec, StatusCountersRoundTripByName) {
                Error);
 }
 
+// HEALTH (protocol 1.2) on its own and inside STATUS; a temperature the sensor did not give is
+// left out, never null.
+TEST(Codec, HealthRoundTripsAloneAndInStatus) {
+  Health h;
+  h.verdict = "degraded";
+  h.why = "residual +2.10 mg is 4.2 x its expected spread 0.50 mg at 31.0 C";
+  h.residual_mg = 2.1;
+  h.spread_mg = 0.5;
+  h.temp_c = 31.0;
+  h.predicted_error_mg = 0.87;
+  h.samples = 1000;
+  h.time_unix_s = 1766335800.5;
+  const std::string line = encode(h);
+  EXPECT_NE(line.find(R"("class":"HEALTH")"), std::string::npos) << line;
+  const Health back = std::get<Health>(decode(line));
+  EXPECT_EQ(back.verdict, "degraded");
+  EXPECT_EQ(back.why, h.why);
+  EXPECT_DOUBLE_EQ(back.residual_mg, 2.1);
+  EXPECT_DOUBLE_EQ(*back.temp_c, 31.0);
+  EXPECT_DOUBLE_EQ(*back.predicted_error_mg, 0.87);
+  EXPECT_EQ(back.samples, 1000u);
+  EXPECT_EQ(std::string(class_name(back)), "HEALTH");
+  Status s;
+  h.temp_c.reset();
+  s.health = h;
+  const std::string status_line = encode(s);
+  EXPECT_EQ(status_line.find("temp_c"), std::string::npos) << status_line;
+  EXPECT_EQ(status_line.find("null"), std::string::npos) << status_line;
+  const Status sb = std::get<Status>(decode(status_line));
+  ASSERT_TRUE(sb.health);
+  EXPECT_EQ(sb.health->verdict, "degraded");
+  EXPECT_FALSE(sb.health->temp_c);
+  EXPECT_FALSE(std::get<Status>(decode(encode(Status{}))).health);
+  EXPECT_THROW(decode(R"({"class":"HEALTH","verdict":"ok"})"), Error);  // 'why' missing
+}
+
 TEST(Codec, EveryClassRoundTrips) {
   CalProgress p;
   p.event = "solution";

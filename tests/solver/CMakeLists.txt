@@ -4,6 +4,7 @@ add_executable(test_solver
   test_error_metric.cpp
   test_next_best.cpp
   test_pipeline.cpp
+  test_pooled_solve.cpp
   test_priors.cpp
   test_seed_formulation.cpp
   test_solver_recovery.cpp

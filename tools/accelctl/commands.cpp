@@ -164,6 +164,30 @@ int cmd_status(const Common& c) {
   return kExitOk;
 }
 
+int cmd_health(const Common& c, double wait_s) {
+  Connection connection = connect(c);
+  connection.send(command(CommandKind::kStatus));
+  std::optional<protocol::Health> health = reply<protocol::Status>(connection, c).health;
+  if (!health && wait_s > 0.0) {
+    connection.send(watch_command(false, false));
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::milliseconds(std::lround(wait_s * 1000));
+    while (!health && std::chrono::steady_clock::now() < deadline) {
+      const auto message = connection.read(200ms);
+      if (message)
+        if (const auto* h = std::get_if<protocol::Health>(&*message))
+          health = *h;
+    }
+  }
+  if (!health) {
+    std::cerr << "accelctl: no health check yet (one comes after "
+                 "[health]-window seconds of the sensor lying still outside a session)\n";
+    return kExitFailure;
+  }
+  std::cout << (c.json ? protocol::encode(*health) : format_health(*health) + "\n");
+  return health->verdict == "ok" ? kExitOk : health->verdict == "degraded" ? 4 : 5;
+}
+
 int cmd_watch(const Common& c, bool raw, bool binary, bool shm, std::uint64_t count) {
   catch_interrupts();
   Connection connection = connect(c);

@@ -25,6 +25,9 @@ struct Common {
 protocol::CalibrationInfo fetch_calibration(const Common& c);
 
 int cmd_status(const Common& c);
+// The latest health check (from STATUS; with wait_s > 0, waits that long for the first one).
+// Exit 0 ok, 4 degraded, 5 recalibrate, 1 no check yet.
+int cmd_health(const Common& c, double wait_s);
 // shm: samples from the daemon's shared-memory ring (SAMPLE_RING), other objects from the socket.
 int cmd_watch(const Common& c, bool raw, bool binary, bool shm, std::uint64_t count);
 int cmd_calibrate(const Common& c, bool start, double max_wait_s);

@@ -23,7 +23,22 @@ std::string format_status(const protocol::Status& s) {
     out += "note:         " + *s.calibration_note + "\n";
   if (s.message)
     out += "last message: " + *s.message + "\n";
+  out +=
+      "health:       " +
+      (s.health ? format_health(*s.health)
+                : std::string("no check yet (the sensor has not been still outside a session)")) +
+      "\n";
   return out;
+}
+
+std::string format_health(const protocol::Health& h) {
+  std::string out = fmt::format("{}: residual {:+.2f} mg (expected spread {:.2f} mg)", h.verdict,
+                                h.residual_mg, h.spread_mg);
+  if (h.temp_c)
+    out += fmt::format(" at {:.1f} C", *h.temp_c);
+  if (h.predicted_error_mg)
+    out += fmt::format(", predicted error {:.2f} mg", *h.predicted_error_mg);
+  return out + "; " + h.why;
 }
 
 std::string format_sample(const protocol::Sample& s) {

@@ -10,6 +10,8 @@
 namespace accelcal::accelctl {
 
 std::string format_status(const protocol::Status& s);
+// "ok: residual +0.12 mg (spread 0.31 mg) at 31.2 C, predicted error 0.45 mg: <why>"
+std::string format_health(const protocol::Health& h);
 std::string format_sample(const protocol::Sample& s);
 std::string format_progress(const protocol::CalProgress& p);
 // The stored calibration as a short report (matrix, bias, quality, when and from what).

@@ -18,10 +18,18 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   double timeout_s = 5.0;
   app.add_option("--timeout", timeout_s, "seconds to wait for a reply")->capture_default_str();
-  app.footer("Exit status: 0 ok, 1 failure or refused, 2 usage, 3 calibration rejected.");
+  app.footer(
+      "Exit status: 0 ok, 1 failure or refused, 2 usage, 3 calibration rejected; health: 4 "
+      "degraded, 5 recalibrate.");
 
   auto* status = app.add_subcommand("status", "the daemon's state, sensor and calibration");
   status->add_flag("--json", common.json, "print the STATUS object");
+
+  double health_wait_s = 0.0;
+  auto* health = app.add_subcommand(
+      "health", "the latest in-service health check (|a| against g while the sensor is still)");
+  health->add_flag("--json", common.json, "print the HEALTH object");
+  health->add_option("--wait", health_wait_s, "wait up to this many seconds for a first check");
 
   bool raw = false, binary = false, shm = false;
   std::uint64_t count = 0;
@@ -74,6 +82,8 @@ int main(int argc, char** argv) {
   try {
     if (status->parsed())
       return cmd_status(common);
+    if (health->parsed())
+      return cmd_health(common, health_wait_s);
     if (watch->parsed())
       return cmd_watch(common, raw, binary, shm, count);
     if (calibrate->parsed())

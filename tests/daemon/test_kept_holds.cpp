@@ -1,0 +1,103 @@
+// The daemon keeps its sessions' holds (issue 12 item 3): a session at 20 C, then a daemon
+// restarted with the sensor at 40 C solves from its own holds plus the kept ones and stores a
+// calibration with the temperature model; a corrupt holds.json is moved aside with a log line
+// and the daemon runs on.
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+#include <filesystem>
+
+#include <algorithm>
+#include <fstream>
+
+#include "daemon_process.hpp"
+#include "io/calibration_file.hpp"
+#include "io/hold_store.hpp"
+
+namespace accelcal::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The simulated chip with datasheet temperature coefficients (the same chip for one seed),
+// held at a constant die temperature.
+std::string config_at(const fs::path& dir, double temp_c) {
+  std::string config = fast_sim_config(dir);
+  config.replace(config.find("[sim]\n"), 6,
+                 fmt::format("[sim]\nposes = 12\ntemperature_coefficients = \"datasheet\"\n"
+                             "temperature_profile = \"constant\"\ntemp_start_c = {}\n",
+                             temp_c));
+  return config;
+}
+
+// One session by commands: until a running solution from >= 8 orientations predicts < 3 mg,
+// then ?FINISH.
+std::optional<protocol::CalResult> calibrate(DaemonProcess& daemon) {
+  if (!daemon.wait_ready())
+    return std::nullopt;
+  protocol::Connection c = daemon.connect();
+  c.send_line("?WATCH={\"enable\":true};\n?CALIBRATE;\n");
+  if (!wait_for<protocol::CalProgress>(c, 60s, [](const protocol::CalProgress& p) {
+        return p.event == "solution" && p.orientations >= 8 &&
+               p.predicted_error_mg.value_or(1e9) < 3.0;
+      }))
+    return std::nullopt;
+  c.send_line("?FINISH;\n");
+  return wait_for<protocol::CalResult>(c, 60s);
+}
+
+TEST(DaemonKeptHolds, ASecondSessionAtAnotherTemperatureYieldsTheTemperatureModel) {
+  TempDir dir;
+  fs::create_directories(dir.path() / "state");
+  const fs::path holds = dir.path() / "state" / io::HoldStore::kFileName;
+  std::ofstream(holds) << "{\"format\": \"accelcal-holds\", \"version\": 1, \"holds\": [";
+  std::size_t first_count = 0;
+  {
+    DaemonProcess daemon(dir.path(), config_at(dir.path(), 20.0));
+    const auto result = calibrate(daemon);
+    ASSERT_TRUE(result) << daemon.log();
+    ASSERT_TRUE(result->accepted) << result->reason << daemon.log();
+    // The corrupt file was moved aside, said so, and the session ran without kept holds.
+    EXPECT_NE(daemon.log().find("kept holds unusable"), std::string::npos) << daemon.log();
+    bool aside = false;
+    for (const auto& e : fs::directory_iterator(dir.path() / "state"))
+      aside |= e.path().filename().string().starts_with("holds.json.bad-");
+    EXPECT_TRUE(aside);
+    const io::HoldLoadResult kept = io::HoldStore(dir.path() / "state").load();
+    ASSERT_TRUE(kept.error.empty()) << kept.error;
+    first_count = kept.holds.size();
+    EXPECT_GE(first_count, 8u);
+    for (const auto& k : kept.holds) {
+      EXPECT_NEAR(k.hold.temp_c, 20.0, 0.5);
+      EXPECT_FALSE(k.time_utc.empty());
+    }
+    const Calibration first = io::load_calibration(dir.path() / "state" / "calibration.json");
+    if (first.temperature) {  // one temperature: the drift terms rest on their priors
+      EXPECT_NEAR(first.temperature->max_seen_c - first.temperature->min_seen_c, 0.0, 0.5);
+    }
+  }
+  DaemonProcess daemon(dir.path(), config_at(dir.path(), 40.0));
+  const auto result = calibrate(daemon);
+  ASSERT_TRUE(result) << daemon.log();
+  ASSERT_TRUE(result->accepted) << result->reason << daemon.log();
+  EXPECT_NE(
+      daemon.log().find(fmt::format("solved with {} of {} kept hold(s)", first_count, first_count)),
+      std::string::npos)
+      << daemon.log();
+  const Calibration second = io::load_calibration(dir.path() / "state" / "calibration.json");
+  ASSERT_TRUE(second.temperature);
+  EXPECT_NEAR(second.temperature->min_seen_c, 20.0, 0.5);
+  EXPECT_NEAR(second.temperature->max_seen_c, 40.0, 0.5);
+  // The drift terms are now determined by the data, not the prior.
+  for (const char* name : {"bt0", "bt1", "bt2"})
+    EXPECT_EQ(std::count(second.prior_dominated.begin(), second.prior_dominated.end(), name), 0)
+        << name;
+  const io::HoldLoadResult kept = io::HoldStore(dir.path() / "state").load();
+  ASSERT_TRUE(kept.error.empty()) << kept.error;
+  EXPECT_GT(kept.holds.size(), first_count);
+  EXPECT_NEAR(kept.holds.front().hold.temp_c, 20.0, 0.5);
+  EXPECT_NEAR(kept.holds.back().hold.temp_c, 40.0, 0.5);
+}
+
+}  // namespace
+}  // namespace accelcal::test

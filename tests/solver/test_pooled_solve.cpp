@@ -1,0 +1,112 @@
+// A session solved with the holds kept from earlier sessions (calib::solve_pooled, issue 12
+// item 3): kept holds at another temperature that agree with the new session's own solution
+// join it and give the temperature model; kept holds of a sensor whose offset has moved since
+// (knocked) disagree beyond their spread and are dropped with the reason.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "calib/error_metric.hpp"
+#include "calib/pooled_solve.hpp"
+#include "sim/sensor_model.hpp"
+#include "sim_holds.hpp"
+
+namespace accelcal::calib {
+namespace {
+
+constexpr double kNoiseG = 0.0035;
+constexpr std::size_t kSamples = 300;
+
+Calibration true_sensor(std::uint64_t seed) {
+  sim::Mpu6050Tolerance tolerance;
+  tolerance.temperature = true;
+  return sim::random_mpu6050_error(seed, InputUnits::kG, 2, 9.80665, tolerance);
+}
+
+std::vector<Orientation> session(const Calibration& truth, double temp_c, int poses,
+                                 std::mt19937_64& rng) {
+  sim::SensorModelOptions so;
+  so.noise_g = 0.0;
+  so.quantize = false;
+  so.saturate = false;
+  const sim::SensorModel sensor(truth, so);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::chi_squared_distribution<double> chi(static_cast<double>(kSamples) - 1.0);
+  const double n = static_cast<double>(kSamples);
+  std::vector<Orientation> out;
+  for (int i = 0; i < poses; ++i) {
+    const Eigen::Vector3d p = sensor.ideal_reading(test::random_direction(rng), temp_c);
+    Orientation o;
+    for (int a = 0; a < 3; ++a) {
+      o.mean(a) = p(a) + kNoiseG / std::sqrt(n) * g(rng);
+      o.variance(a) = kNoiseG * kNoiseG * chi(rng) / (n - 1.0);
+    }
+    o.samples = kSamples;
+    o.segments = 1;
+    o.temp_c = temp_c;
+    out.push_back(o);
+  }
+  return out;
+}
+
+TEST(PooledSolve, KeptHoldsAtAnotherTemperatureJoinAndGiveTheTemperatureModel) {
+  const Calibration truth = true_sensor(3);
+  std::mt19937_64 rng(3);
+  const std::vector<Orientation> kept = session(truth, 20.0, 12, rng);
+  const std::vector<Orientation> fresh = session(truth, 40.0, 12, rng);
+  const PooledSolve pooled = solve_pooled(fresh, kept, SolverOptions{});
+  ASSERT_TRUE(pooled.result.accepted) << pooled.result.reason;
+  EXPECT_EQ(pooled.kept_used, kept.size());
+  ASSERT_EQ(pooled.kept.size(), kept.size());
+  for (const auto& v : pooled.kept)
+    EXPECT_TRUE(v.used) << v.reason;
+  const auto& t = pooled.result.calibration.temperature;
+  ASSERT_TRUE(t.has_value());
+  EXPECT_NEAR(t->min_seen_c, 20.0, 1e-9);
+  EXPECT_NEAR(t->max_seen_c, 40.0, 1e-9);
+  // The pooled calibration is right at 30 C; the new session's alone is not as good there.
+  const Calibration alone = solve(fresh, SolverOptions{}).calibration;
+  const double pooled_mg = achieved_rms_error_mg(pooled.result.calibration, truth, 30.0);
+  const double alone_mg = achieved_rms_error_mg(alone, truth, 30.0);
+  EXPECT_LT(pooled_mg, 0.5);
+  EXPECT_LT(pooled_mg, alone_mg);
+  std::printf("30 C: pooled %.3f mg, new session alone %.3f mg\n", pooled_mg, alone_mg);
+}
+
+TEST(PooledSolve, KeptHoldsOfAKnockedSensorAreDroppedWithTheReason) {
+  const Calibration before = true_sensor(5);
+  Calibration after = before;
+  after.bias += Eigen::Vector3d(0.030, -0.020, 0.025);  // the offset moved by ~40 mg
+  std::mt19937_64 rng(5);
+  const std::vector<Orientation> kept = session(before, 25.0, 12, rng);
+  const std::vector<Orientation> fresh = session(after, 25.0, 12, rng);
+  const PooledSolve pooled = solve_pooled(fresh, kept, SolverOptions{});
+  ASSERT_TRUE(pooled.result.accepted) << pooled.result.reason;
+  std::size_t dropped = 0;
+  for (const auto& v : pooled.kept) {
+    if (v.used)
+      continue;
+    ++dropped;
+    EXPECT_NE(v.reason.find("knocked"), std::string::npos) << v.reason;
+    EXPECT_GT(std::abs(v.residual_mg), kKeptHoldConsistencySigmas * v.spread_mg);
+  }
+  // Holds whose direction happens to be nearly orthogonal to the offset change may agree.
+  EXPECT_GE(dropped, 9u);
+  EXPECT_LT(achieved_rms_error_mg(pooled.result.calibration, after, 25.0), 1.0);
+}
+
+TEST(PooledSolve, WithoutKeptHoldsItIsTheSessionsOwnSolve) {
+  const Calibration truth = true_sensor(7);
+  std::mt19937_64 rng(7);
+  const std::vector<Orientation> fresh = session(truth, 25.0, 9, rng);
+  const PooledSolve pooled = solve_pooled(fresh, {}, SolverOptions{});
+  const SolveResult alone = solve(fresh, SolverOptions{});
+  EXPECT_TRUE(pooled.kept.empty());
+  EXPECT_EQ(pooled.result.calibration.bias, alone.calibration.bias);
+  EXPECT_EQ(pooled.result.calibration.matrix, alone.calibration.matrix);
+}
+
+}  // namespace
+}  // namespace accelcal::calib
