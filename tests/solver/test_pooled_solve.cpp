@@ -70,8 +70,13 @@ TEST(PooledSolve, KeptHoldsAtAnotherTemperatureJoinAndGiveTheTemperatureModel) {
   const Calibration alone = solve(fresh, SolverOptions{}).calibration;
   const double pooled_mg = achieved_rms_error_mg(pooled.result.calibration, truth, 30.0);
   const double alone_mg = achieved_rms_error_mg(alone, truth, 30.0);
-  EXPECT_LT(pooled_mg, 0.5);
-  EXPECT_LT(pooled_mg, alone_mg);
+  // Every kept hold joined: the same as solving both sessions at once (one sensor, one seed:
+  // about 0.6 mg here; the RMS over sensors is in test_temperature.cpp).
+  std::vector<Orientation> both = fresh;
+  both.insert(both.end(), kept.begin(), kept.end());
+  EXPECT_TRUE(pooled.result.calibration.bias.isApprox(solve(both).calibration.bias, 1e-9));
+  EXPECT_LT(pooled_mg, 1.0);
+  EXPECT_LT(pooled_mg, alone_mg / 4.0);
   std::printf("30 C: pooled %.3f mg, new session alone %.3f mg\n", pooled_mg, alone_mg);
 }
 
