@@ -8,6 +8,7 @@ target_link_libraries(accelcald_control PRIVATE accelcal_warnings)
 add_subdirectory(gpio)
 
 add_library(accelcald_core STATIC
+  carrier_level.cpp
   config.cpp
   daemon.cpp
   event_loop.cpp

@@ -193,6 +193,10 @@ void read_sim(const Config& c, const toml::table* t, SimConfig& s) {
   r.read_range("temp_end_c", s.temp_end_c, -40.0, 85.0);
   r.read_range("temp_tau_s", s.temp_tau_s, 1.0, 1e6);
   r.read_range("temp_ramp_s", s.temp_ramp_s, 1.0, 1e6);
+  r.read_range("mount_roll_deg", s.mount_roll_deg, -180.0, 180.0);
+  r.read_range("mount_pitch_deg", s.mount_pitch_deg, -90.0, 90.0);
+  r.read_range("mount_yaw_deg", s.mount_yaw_deg, -180.0, 180.0);
+  r.read_choice("idle", s.idle, {"still", "moving"});
   if (const toml::node* faults = r.node("fault")) {
     const toml::array* list = faults->as_array();
     if (list == nullptr)
@@ -235,6 +239,8 @@ void read_calibration(const Config& c, const toml::table* t, CalibrationConfig& 
   r.read_range("history", s.history, 0, 1000);
   r.read_range("max_residual_rms_mg", s.max_residual_rms_mg, 0.0, 1000.0);
   r.read_range("max_predicted_error_mg", s.max_predicted_error_mg, 0.0, 1000.0);
+  r.read_range("level_still_s", s.level_still_s, 0.5, 60.0);
+  r.read_range("level_timeout_s", s.level_timeout_s, 1.0, 3600.0);
   r.finish();
 }
 

@@ -61,6 +61,15 @@ struct SimConfig {
   double temp_end_c = 32.0;
   double temp_tau_s = 300.0;
   double temp_ramp_s = 600.0;
+  // How the chip is mounted in its carrier (ZYX: sensor-from-carrier is the transpose of
+  // Rz(yaw) Ry(pitch) Rx(roll)); the operator's poses are the carrier's. `accelctl level` finds
+  // roll and pitch back.
+  double mount_roll_deg = 0.0;
+  double mount_pitch_deg = 0.0;
+  double mount_yaw_deg = 0.0;
+  // Between sessions the carrier "still" lies flat, or keeps "moving" (a vehicle on the road:
+  // short stops between turns, never still for a second).
+  std::string idle = "still";
 };
 
 struct CalibrationConfig {
@@ -80,6 +89,10 @@ struct CalibrationConfig {
   // Quality gate (besides the solver's own): a result is stored only if it passes.
   double max_residual_rms_mg = 20.0;
   double max_predicted_error_mg = 10.0;
+  // `accelctl level`: the still time the level (or heading) pose needs, and how long to wait
+  // for it before refusing (the carrier is moving).
+  double level_still_s = 5.0;
+  double level_timeout_s = 30.0;
 };
 
 struct SocketConfig {

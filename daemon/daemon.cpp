@@ -53,6 +53,8 @@ Daemon::Daemon(Config config, DaemonOptions options)
     systemd::notify_status(state_summary());
   };
   hooks.started = [this] {
+    if (level_capture_)
+      end_level_capture("a calibration started");
     if (sensor_ && sensor_->simulated())
       sensor_->simulated()->session_started();
   };
@@ -90,8 +92,11 @@ Daemon::Daemon(Config config, DaemonOptions options)
   session_->set_sensor_identity(sensor_->identity());
   spdlog::info("sensor: {}", sensor_->describe());
 
-  gpio_ = make_gpio_link(loop_, config_, *session_, *sensor_,
-                         [this](const std::string& m) { report(m); });
+  gpio_ = make_gpio_link(
+      loop_, config_, *session_, *sensor_, [this](const std::string& m) { report(m); },
+      [this](const std::string& source) {
+        request_level(std::nullopt, protocol::LevelRequest{}, source);
+      });
 
   if (const auto interval = systemd::watchdog_ping_interval()) {
     loop_.add_fd(
@@ -245,13 +250,19 @@ void Daemon::keep_holds(const std::vector<Orientation>& fresh,
 
 void Daemon::use_calibration(std::optional<Calibration> cal) {
   calibration_ = std::move(cal);
+  still_.restart();  // the published frame changed
   corrector_ = calibration_ ? calib::Corrector(*calibration_) : calib::Corrector();
   health_.set_calibration(calibration_);
   health_report_.reset();  // a verdict on the previous calibration says nothing of this one
   session_->set_calibrated(calibration_.has_value());
 }
 
-std::string Daemon::store(const Calibration& cal) {
+std::string Daemon::store(const Calibration& solved) {
+  // A new calibration of the same chip keeps the carrier's frame: the mounting did not change,
+  // and the solver's frame is the chip's own (its x axis and xy plane) every time.
+  Calibration cal = solved;
+  if (!cal.alignment && calibration_ && calibration_->alignment)
+    cal.alignment = calibration_->alignment;
   try {
     store_->replace(cal, io::QualityGate::kPassed);
   } catch (const Error& e) {
@@ -289,6 +300,16 @@ void Daemon::on_sample(const sensor::RawSample& raw, std::int64_t t_mono_ns) {
   out.raw_g = protocol::Vector3{s.v.x(), s.v.y(), s.v.z()};
   out.temp_c = s.temp_c;
   out.calibrated = calibration_.has_value();
+  still_.push(s, acc);
+  if (const auto tilt = still_.tilt()) {
+    out.roll_deg = tilt->roll_deg;
+    out.pitch_deg = tilt->pitch_deg;
+  } else {
+    out.roll_deg.reset();
+    out.pitch_deg.reset();
+  }
+  if (level_capture_)
+    step_level_capture(s.t_s);
   ++samples_;
   have_sample_ = true;
   server_->publish_sample(out);
@@ -319,6 +340,8 @@ void Daemon::on_health(const calib::HealthReport& r, std::int64_t t_mono_ns) {
 
 void Daemon::on_sensor_health(SensorHealth health, const std::string& message) {
   const std::string text = fmt::format("sensor {}: {}", to_string(health), message);
+  if (health == SensorHealth::kLost && level_capture_)
+    end_level_capture("the sensor was lost: " + message);
   if (health == SensorHealth::kLost)
     spdlog::warn("{}", text);
   else
@@ -368,9 +391,101 @@ void Daemon::on_command(ClientId client, const protocol::Command& command) {
         server_->send(client, protocol::ErrorMessage{outcome.message});
       return;
     }
+    case CommandKind::kLevel:
+      request_level(client, command.level, source);
+      return;
     case CommandKind::kWatch:
       return;  // handled by the server
   }
+}
+
+void Daemon::request_level(std::optional<ClientId> client, const protocol::LevelRequest& request,
+                           const std::string& source) {
+  using Step = protocol::LevelRequest::Step;
+  const auto refuse = [&](const std::string& why) {
+    const std::string text = "level refused: " + why;
+    spdlog::info("{}: {}", source, text);
+    if (client)
+      server_->send(*client, protocol::ErrorMessage{text});
+    else
+      report(fmt::format("{}: {}", source, text));
+  };
+  if (session_->state() != SessionState::kStreaming)
+    return refuse(fmt::format("a calibration is {} (finish or cancel it first)",
+                              to_string(session_->state())));
+  if (level_capture_)
+    return refuse("a level is already being recorded (" + level_capture_->source + ")");
+  if (!calibration_)
+    return refuse(
+        "no calibration stored: calibrate first (the carrier's frame is stored with the "
+        "calibration)");
+  if (request.step == Step::kClear) {
+    if (!calibration_->alignment)
+      return refuse("no alignment stored, nothing to clear");
+    const LevelOutcome outcome = apply_level(*calibration_, request, {}, "");
+    if (const std::string error = store(*outcome.calibration); !error.empty())
+      return refuse("cannot store: " + error);
+    const std::string text = "level cleared: acceleration is published in the chip's frame";
+    if (client)
+      server_->send(*client, protocol::Level{"cleared", text, {}, {}, {}});
+    spdlog::info("{}: {}", source, text);
+    broadcast_status(fmt::format("{}: {}", source, text));
+    return;
+  }
+  if (request.step == Step::kHeading && !calibration_->alignment)
+    return refuse("no level stored: rest the carrier level and run level first, then the heading");
+  level_capture_ = LevelCapture{client, request, source, std::nullopt};
+  still_.restart_longest();
+  const std::string text = fmt::format(
+      "waiting for the carrier to hold still for {:g} s ({}, within {:g} s)",
+      config_.calibration.level_still_s,
+      request.step == Step::kLevel ? "resting level"
+                                   : fmt::format("its {} end raised", to_string(request.raised)),
+      config_.calibration.level_timeout_s);
+  spdlog::info("{}: {}", source, text);
+  if (client)
+    server_->send(*client, protocol::Level{"waiting", text, {}, {}, {}});
+}
+
+void Daemon::step_level_capture(double t_s) {
+  LevelCapture& capture = *level_capture_;
+  if (!capture.start_t_s)
+    capture.start_t_s = t_s;
+  const double need_s = config_.calibration.level_still_s;
+  if (const auto mean = still_.mean(); mean && still_.still_s() >= need_s) {
+    const LevelOutcome outcome =
+        apply_level(*calibration_, capture.request, *mean, io::utc_timestamp());
+    if (!outcome.calibration)
+      return end_level_capture(outcome.refusal);
+    if (const std::string error = store(*outcome.calibration); !error.empty())
+      return end_level_capture("cannot store: " + error);
+    const MountAngles m = mount_angles(calibration_->alignment->rotation);
+    const std::string text = "level stored: " + describe_alignment(*calibration_->alignment) +
+                             "; " + "acceleration is published in the carrier's frame";
+    spdlog::info("{}: {}", capture.source, text);
+    if (capture.client)
+      server_->send(*capture.client,
+                    protocol::Level{"stored", text, m.roll_deg, m.pitch_deg, m.yaw_deg});
+    const std::string source = capture.source;
+    level_capture_.reset();
+    broadcast_status(fmt::format("{}: {}", source, text));
+    return;
+  }
+  if (t_s - *capture.start_t_s > config_.calibration.level_timeout_s)
+    end_level_capture(fmt::format(
+        "the carrier is moving: it did not hold still for {:g} s within {:g} s (longest still "
+        "stretch {:.1f} s); rest it and try again",
+        need_s, config_.calibration.level_timeout_s, still_.longest_still_s()));
+}
+
+void Daemon::end_level_capture(const std::string& refusal) {
+  LevelCapture capture = std::move(*level_capture_);
+  level_capture_.reset();
+  const std::string text = "level refused: " + refusal;
+  spdlog::info("{}: {}", capture.source, text);
+  if (capture.client)
+    server_->send(*capture.client, protocol::ErrorMessage{text});
+  report(fmt::format("{}: {}", capture.source, text));
 }
 
 protocol::Status Daemon::status() const {

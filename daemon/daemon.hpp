@@ -11,6 +11,7 @@
 #include "accelcal/calibration.hpp"
 #include "calib/corrector.hpp"
 #include "calib/health_monitor.hpp"
+#include "daemon/carrier_level.hpp"
 #include "daemon/config.hpp"
 #include "daemon/event_loop.hpp"
 #include "daemon/gpio_link.hpp"
@@ -54,6 +55,13 @@ class Daemon {
   void on_sensor_health(SensorHealth health, const std::string& message);
   void on_command(ClientId client, const protocol::Command& command);
   std::string store(const Calibration& cal);
+  // ?LEVEL; and the button's long press while streaming (`client` unset). Carried out at once
+  // (clear) or when the carrier has held still for [calibration] level_still_s; refused with
+  // the reason.
+  void request_level(std::optional<ClientId> client, const protocol::LevelRequest& request,
+                     const std::string& source);
+  void step_level_capture(double t_s);  // per sample while a capture waits
+  void end_level_capture(const std::string& refusal);
   void use_calibration(std::optional<Calibration> cal);
   protocol::Status status() const;
   void broadcast_status(std::optional<std::string> message);
@@ -78,6 +86,14 @@ class Daemon {
   // The latest sample, built in place by on_sample and published from here (?POLL answers it).
   protocol::Sample latest_sample_;
   bool have_sample_ = false;
+  StillTracker still_;  // every sample: SAMPLE's tilt, the level pose
+  struct LevelCapture {
+    std::optional<ClientId> client;
+    protocol::LevelRequest request;
+    std::string source;
+    std::optional<double> start_t_s;  // of the first sample after the request
+  };
+  std::optional<LevelCapture> level_capture_;
   std::uint64_t samples_ = 0;
   std::uint64_t refused_samples_ = 0;  // corrected values not finite: never sent
   std::unique_ptr<Server> server_;

@@ -38,8 +38,13 @@ gpio::LedPattern to_pattern(Indicator i) {
 class GpioLinkImpl final : public GpioLink {
  public:
   GpioLinkImpl(EventLoop& loop, const gpio::GpioConfig& config, SessionControl& control,
-               SensorTrigger& sensor, std::function<void(const std::string&)> report)
-      : loop_(loop), control_(control), sensor_(sensor), report_(std::move(report)) {
+               SensorTrigger& sensor, std::function<void(const std::string&)> report,
+               std::function<void(const std::string&)> level)
+      : loop_(loop),
+        control_(control),
+        sensor_(sensor),
+        report_(std::move(report)),
+        level_(std::move(level)) {
     controls_.emplace(config, [this](const gpio::Press& press) { on_press(press); });
     for (const auto& problem : controls_->problems())
       report_("gpio: " + problem);
@@ -73,8 +78,13 @@ class GpioLinkImpl final : public GpioLink {
  private:
   // The press is an action of the shared vocabulary (session_control.hpp); the session decides,
   // carries it out and reports it on the socket and in the log, as for a socket command.
+  // A long press while streaming has nothing to cancel: it records the carrier's level.
   void on_press(const gpio::Press& press) {
     const bool is_long = press.kind == gpio::PressKind::long_press;
+    if (is_long && long_press_levels(control_.state()) && level_) {
+      level_("button (long press)");
+      return;
+    }
     control_.request(is_long ? kLongPress : kShortPress,
                      is_long ? "button (long press)" : "button (short press)");
   }
@@ -83,6 +93,7 @@ class GpioLinkImpl final : public GpioLink {
   SessionControl& control_;
   SensorTrigger& sensor_;
   std::function<void(const std::string&)> report_;
+  std::function<void(const std::string&)> level_;
   std::optional<gpio::GpioControls> controls_;
   std::optional<gpio::DataReadyLine> data_ready_;
 };
@@ -96,13 +107,15 @@ void check_gpio_config(const Config& config) {
 
 std::unique_ptr<GpioLink> make_gpio_link(EventLoop& loop, const Config& config,
                                          SessionControl& control, SensorTrigger& sensor,
-                                         std::function<void(const std::string&)> report) {
+                                         std::function<void(const std::string&)> report,
+                                         std::function<void(const std::string&)> level) {
   if (!config.gpio)
     return nullptr;
   const gpio::GpioConfig gpio_config = gpio::parse_gpio_config(config.gpio.get(), config.source);
   if (!gpio_config.button && !gpio_config.led && !gpio_config.data_ready)
     return nullptr;
-  return std::make_unique<GpioLinkImpl>(loop, gpio_config, control, sensor, std::move(report));
+  return std::make_unique<GpioLinkImpl>(loop, gpio_config, control, sensor, std::move(report),
+                                        std::move(level));
 }
 
 }  // namespace accelcal::daemon

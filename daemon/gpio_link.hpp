@@ -24,8 +24,11 @@ class GpioLink {
 // Parses [gpio] only (for --check-config); throws accelcal::Error "file:line:col: ...".
 void check_gpio_config(const Config& config);
 
+// `level` records the carrier's level (`accelctl level`): the long press while streaming, when
+// there is nothing to cancel (docs/gpio.md#the-button). A press's source is its argument.
 std::unique_ptr<GpioLink> make_gpio_link(EventLoop& loop, const Config& config,
                                          SessionControl& control, SensorTrigger& sensor,
-                                         std::function<void(const std::string&)> report);
+                                         std::function<void(const std::string&)> report,
+                                         std::function<void(const std::string&)> level);
 
 }  // namespace accelcal::daemon

@@ -435,7 +435,9 @@ void Server::broadcast(const protocol::Message& message) {
 void Server::publish_sample(const protocol::Sample& sample) {
   if (ring_watchers_ > 0)  // one write and one FUTEX_WAKE, whatever the number of readers
     ring_->publish(protocol::to_binary(sample, sample.raw_g.value_or(protocol::Vector3{})));
-  std::shared_ptr<const std::string> plain, with_raw, binary;
+  // One encoding per form: JSON with or without raw and tilt, binary.
+  std::array<std::shared_ptr<const std::string>, 4> json_forms;
+  std::shared_ptr<const std::string> binary;
   std::vector<ClientId> slow;
   for (auto& [id, client_ptr] : clients_) {
     Client& client = *client_ptr;
@@ -465,11 +467,10 @@ void Server::publish_sample(const protocol::Sample& sample) {
           Chunk{std::make_shared<const std::string>(protocol::encode(notice)), false});
     }
     client.dropped_in_a_row = 0;
-    std::shared_ptr<const std::string>* bytes = &plain;
-    if (client.watch.binary)
-      bytes = &binary;
-    else if (client.watch.raw)
-      bytes = &with_raw;
+    std::shared_ptr<const std::string>* bytes =
+        client.watch.binary
+            ? &binary
+            : &json_forms[(client.watch.raw ? 1u : 0u) + (client.watch.tilt ? 2u : 0u)];
     if (!*bytes) {
       if (client.watch.binary) {
         const auto record = protocol::to_binary(sample, sample.raw_g.value_or(protocol::Vector3{}));
@@ -478,7 +479,7 @@ void Server::publish_sample(const protocol::Sample& sample) {
       } else {
         std::string text;
         text.reserve(256);
-        protocol::append_sample(sample, text, client.watch.raw);
+        protocol::append_sample(sample, text, client.watch.raw, client.watch.tilt);
         *bytes = std::make_shared<const std::string>(std::move(text));
       }
     }

@@ -39,6 +39,11 @@ const char* to_string(ControlAction a);  // "start", "finish", "cancel", "toggle
 // The button's two gestures.
 inline constexpr ControlAction kShortPress = ControlAction::kToggle;
 inline constexpr ControlAction kLongPress = ControlAction::kCancel;
+// While streaming there is nothing to cancel: the long press records the carrier's level
+// instead (`accelctl level`, carried out by the daemon, not the session).
+inline constexpr bool long_press_levels(SessionState s) {
+  return s == SessionState::kStreaming;
+}
 
 // What an action does in a state: the table above.
 enum class ControlEffect { kStart, kFinish, kCancel, kRefuse };

@@ -3,8 +3,10 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <Eigen/Geometry>
 #include <array>
 #include <cmath>
+#include <numbers>
 
 #include "accelcal/error.hpp"
 #include "accelcal/gravity.hpp"
@@ -35,6 +37,32 @@ sim::MotionOptions motion_for(const SimConfig& c) {
   return c.hand_held ? sim::MotionOptions::hand_held() : sim::MotionOptions::table();
 }
 
+// sensor <- carrier for [sim] mount_*_deg: the transpose of carrier <- sensor = Rz Ry Rx.
+Eigen::Matrix3d mount_for(const SimConfig& c) {
+  constexpr double kRad = std::numbers::pi / 180.0;
+  const Eigen::Matrix3d carrier_from_sensor =
+      (Eigen::AngleAxisd(c.mount_yaw_deg * kRad, Eigen::Vector3d::UnitZ()) *
+       Eigen::AngleAxisd(c.mount_pitch_deg * kRad, Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(c.mount_roll_deg * kRad, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
+  return carrier_from_sensor.transpose();
+}
+
+// Between sessions: flat and still, or ([sim] idle = "moving") turning from one short stop to
+// the next, never still long enough for a hold.
+sim::OperatorScript idle_script(const SimConfig& c) {
+  sim::OperatorScript idle;
+  if (c.idle == "moving") {
+    idle.poses = sim::random_poses(2000, c.seed, 0.2, 1.0, 10.0);
+    idle.motion = sim::MotionOptions::hand_held();
+  } else {
+    idle.poses = {sim::Pose{Eigen::Vector3d::UnitZ(), 1.0, 0.0}};
+    idle.closed_loop = true;
+  }
+  idle.seed = c.seed;
+  return idle;
+}
+
 // The die temperature from power-on (the daemon's start), whatever the operator does.
 sim::TemperatureProfile temperature_for(const SimConfig& c) {
   sim::TemperatureProfile p;
@@ -62,12 +90,8 @@ SimulatedSensor::SimulatedSensor(const SimConfig& config)
     if (truth_.input_units != InputUnits::kG)
       throw Error(config.truth, "[sim] truth must be a calibration in input units \"g\"");
   }
-  // Before any session the sensor lies flat and still.
-  sim::OperatorScript idle;
-  idle.poses = {sim::Pose{Eigen::Vector3d::UnitZ(), 1.0, 0.0}};
-  idle.closed_loop = true;
-  idle.seed = config.seed;
-  operator_ = std::make_shared<sim::Operator>(idle);
+  // Before any session the sensor lies flat and still (or the carrier moves: [sim] idle).
+  operator_ = std::make_shared<sim::Operator>(idle_script(config));
   sim::SensorModel model(truth_, {.noise_g = config.noise_g, .quantize = false, .saturate = false});
   const double scale = config.time_scale;
   const std::int64_t start = start_mono_ns_;
@@ -81,7 +105,8 @@ SimulatedSensor::SimulatedSensor(const SimConfig& config)
                                                             {.t0_ns = start_mono_ns_,
                                                              .noise_seed = config.seed,
                                                              .temperature = temperature_for(config),
-                                                             .temperature_t0_ns = start_mono_ns_}),
+                                                             .temperature_t0_ns = start_mono_ns_,
+                                                             .mount = mount_for(config)}),
                                         sensor::SimChipOptions{.bus_name = "sim"});
 }
 
@@ -131,7 +156,8 @@ void SimulatedSensor::start_operator(sim::OperatorScript script) {
                                          {.t0_ns = t0,
                                           .noise_seed = config_.seed + sessions_,
                                           .temperature = temperature_for(config_),
-                                          .temperature_t0_ns = start_mono_ns_}));
+                                          .temperature_t0_ns = start_mono_ns_,
+                                          .mount = mount_for(config_)}));
 }
 
 void SimulatedSensor::session_started() {

@@ -77,6 +77,13 @@ int watch(const std::string& config_path, int count, double timeout_s, const std
   int presses = 0;
   GpioControls gpio(config, [&](const Press& p) {
     const bool is_long = p.kind == PressKind::long_press;
+    if (is_long && accelcal::daemon::long_press_levels(state)) {
+      fmt::print("press long held_ms={} -> act record the carrier's level\n",
+                 p.held_ns / 1'000'000);
+      std::fflush(stdout);
+      ++presses;
+      return;
+    }
     const auto rule = accelcal::daemon::control_rule(
         state, is_long ? accelcal::daemon::kLongPress : accelcal::daemon::kShortPress);
     const char* what = rule.effect == ControlEffect::kStart    ? "start calibration"

@@ -3,6 +3,10 @@
 // is exactly upper triangular (what the solver's model gives) the three products with its
 // zero lower triangle are skipped; that is exact, since they add nothing. Real-time safe: no
 // allocation, no throw, no logging.
+//
+// A calibration's alignment R (the carrier's frame) is folded into the one matrix, R M, so it
+// costs nothing per sample. Only with temperature terms too does it stay a second product
+// (R D(T) M: the drift D(T) is diagonal in the chip's frame, not in the carrier's).
 #pragma once
 
 #include <Eigen/Core>
@@ -37,8 +41,12 @@ class Corrector {
   const Eigen::Vector3d& bias() const { return b_; }
   // Whether the lower triangle of M is exactly zero (the fast path is taken).
   bool upper_triangular() const { return upper_; }
+  // Whether an alignment is applied as a second product (only with temperature terms).
+  bool rotates_after_drift() const { return rotate_after_; }
 
  private:
+  Eigen::Vector3d apply_matrix(const Eigen::Vector3d& p) const;  // M (p - b), M as folded
+
   Eigen::Matrix3d m_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d b_ = Eigen::Vector3d::Zero();
   bool upper_ = true;
@@ -46,6 +54,8 @@ class Corrector {
   double reference_c_ = 0.0;
   Eigen::Vector3d bias_per_c_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d scale_per_c_ = Eigen::Vector3d::Zero();
+  bool rotate_after_ = false;
+  Eigen::Matrix3d rotation_ = Eigen::Matrix3d::Identity();  // only with rotate_after_
 };
 
 }  // namespace accelcal::calib

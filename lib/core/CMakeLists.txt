@@ -1,4 +1,5 @@
 add_library(accelcal_core STATIC
+  alignment.cpp
   calibration.cpp
   device_access.cpp
   error.cpp

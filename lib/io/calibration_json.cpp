@@ -122,6 +122,21 @@ ordered_json orientation_json(const OrientationRecord& o) {
   return j;
 }
 
+ordered_json alignment_json(const CarrierAlignment& a) {
+  ordered_json j;
+  j["rotation"] = matrix_json(a.rotation, "alignment.rotation");
+  // The angles are for people reading the file; the reader takes the rotation only.
+  const MountAngles m = mount_angles(a.rotation);
+  j["roll_deg"] = m.roll_deg;
+  j["pitch_deg"] = m.pitch_deg;
+  j["yaw_deg"] = m.yaw_deg;
+  if (a.heading_from)
+    j["heading_from"] = to_string(*a.heading_from);
+  if (!a.created_utc.empty())
+    j["created_utc"] = a.created_utc;
+  return j;
+}
+
 ordered_json temperature_json(const TemperatureModel& t) {
   ordered_json j;
   require_finite(t.reference_c, "temperature.reference_c");
@@ -273,6 +288,29 @@ OrientationRecord read_orientation(const json& j, const Place& place) {
   return o;
 }
 
+CarrierAlignment read_alignment(const json& j, const Place& place) {
+  json_fields::expect_object(j, place);
+  CarrierAlignment a;
+  const Place rp = place.key("rotation");
+  a.rotation = json_fields::matrix3(json_fields::require(j, "rotation", place), rp);
+  if (const auto problem = rotation_problem(a.rotation))
+    rp.fail("not a rotation: " + *problem);
+  if (const json* h = json_fields::optional(j, "heading_from")) {
+    const std::string name = json_fields::string(*h, place.key("heading_from"));
+    const auto axis = raised_axis_from_string(name);
+    if (!axis)
+      place.key("heading_from").fail("expected +x, -x, +y or -y, got \"" + name + "\"");
+    a.heading_from = *axis;
+  }
+  if (const json* c = json_fields::optional(j, "created_utc")) {
+    a.created_utc = json_fields::string(*c, place.key("created_utc"));
+    if (!is_utc_timestamp(a.created_utc))
+      place.key("created_utc")
+          .fail("expected a UTC time like 2026-12-12T09:30:00Z, got \"" + a.created_utc + "\"");
+  }
+  return a;
+}
+
 TemperatureModel read_temperature(const json& j, const Place& place) {
   json_fields::expect_object(j, place);
   TemperatureModel t;
@@ -374,8 +412,9 @@ void pretty(const ordered_json& v, int indent, std::string& out) {
 ordered_json calibration_to_json(const Calibration& cal) {
   ordered_json j;
   j["format"] = kCalibrationFormatName;
-  j["version"] =
-      cal.temperature ? Calibration::kFormatVersion : Calibration::kFormatVersionWithoutTemperature;
+  j["version"] = cal.alignment     ? Calibration::kFormatVersion
+                 : cal.temperature ? Calibration::kFormatVersionWithTemperature
+                                   : Calibration::kFormatVersionWithoutTemperature;
   j["model"] = to_string(cal.model);
   j["input_units"] = to_string(cal.input_units);
   require_finite(cal.gravity_mps2, "gravity_mps2");
@@ -396,6 +435,8 @@ ordered_json calibration_to_json(const Calibration& cal) {
     j["sensor"] = sensor_json(cal.sensor);
   if (cal.temperature)
     j["temperature"] = temperature_json(*cal.temperature);
+  if (cal.alignment)
+    j["alignment"] = alignment_json(*cal.alignment);
   return j;
 }
 
@@ -494,11 +535,19 @@ Calibration calibration_from_json(const json& j, const std::string& source) {
     cal.sensor = read_sensor(*s, doc.key("sensor"));
   // Temperature terms change what the correction means: only version 2 has them, and a
   // version 2 file must have them (a reader that skipped them would correct wrongly).
+  // Version 3 adds the alignment and leaves the temperature terms optional.
   const json* t = json_fields::optional(j, "temperature");
-  if (version >= 2 && t == nullptr)
+  if (version == 2 && t == nullptr)
     doc.key("temperature").fail("missing (required in version 2)");
   if (version < 2 && t != nullptr)
-    doc.key("temperature").fail("only version 2 files have temperature terms");
+    doc.key("temperature").fail("only version 2 and 3 files have temperature terms");
+  const json* a = json_fields::optional(j, "alignment");
+  if (version >= 3 && a == nullptr)
+    doc.key("alignment").fail("missing (required in version 3)");
+  if (version < 3 && a != nullptr)
+    doc.key("alignment").fail("only version 3 files have an alignment");
+  if (a != nullptr)
+    cal.alignment = read_alignment(*a, doc.key("alignment"));
   if (t != nullptr) {
     cal.temperature = read_temperature(*t, doc.key("temperature"));
     const Place drift = doc.key("temperature").key("bias_per_c");

@@ -122,11 +122,17 @@ json to_json(const CalibrationInfo& m) {
 }
 
 json to_json(const Watch& m) {
-  return {{"class", "WATCH"},
-          {"enable", m.enable},
-          {"raw", m.raw},
-          {"binary", m.binary},
-          {"shm", m.shm}};
+  return {{"class", "WATCH"},   {"enable", m.enable}, {"raw", m.raw},
+          {"binary", m.binary}, {"shm", m.shm},       {"tilt", m.tilt}};
+}
+
+json to_json(const Level& m) {
+  json j{{"class", "LEVEL"}, {"event", m.event}};
+  put_optional(j, "message", m.message);
+  put_optional(j, "roll_deg", m.roll_deg);
+  put_optional(j, "pitch_deg", m.pitch_deg);
+  put_optional(j, "yaw_deg", m.yaw_deg);
+  return j;
 }
 
 json to_json(const SampleRing& m) {
@@ -200,6 +206,8 @@ Sample sample_from(const json& j) {
   s.raw_g = optional_field<Vector3>(j, "SAMPLE", "raw");
   s.temp_c = optional_field<double>(j, "SAMPLE", "temp_c");
   s.calibrated = field<bool>(j, "SAMPLE", "calibrated");
+  s.roll_deg = optional_field<double>(j, "SAMPLE", "roll_deg");
+  s.pitch_deg = optional_field<double>(j, "SAMPLE", "pitch_deg");
   return s;
 }
 
@@ -276,7 +284,7 @@ CalProgress progress_from(const json& j) {
 
 }  // namespace
 
-void append_sample(const Sample& s, std::string& out, bool with_raw) {
+void append_sample(const Sample& s, std::string& out, bool with_raw, bool with_tilt) {
   auto it = std::back_inserter(out);
   const auto mono_s = s.t_mono_ns / 1'000'000'000;
   const auto mono_frac = s.t_mono_ns % 1'000'000'000;
@@ -290,6 +298,9 @@ void append_sample(const Sample& s, std::string& out, bool with_raw) {
                         (*s.raw_g)[2]);
   if (s.temp_c && std::isfinite(*s.temp_c))
     it = fmt::format_to(it, R"(,"temp_c":{:.2f})", *s.temp_c);
+  if (with_tilt && s.roll_deg && s.pitch_deg && std::isfinite(*s.roll_deg) &&
+      std::isfinite(*s.pitch_deg))
+    it = fmt::format_to(it, R"(,"roll_deg":{:.4f},"pitch_deg":{:.4f})", *s.roll_deg, *s.pitch_deg);
   fmt::format_to(it,
                  R"(,"calibrated":{}}})"
                  "\n",
@@ -345,7 +356,14 @@ Message decode(std::string_view line) {
     // "shm" came with protocol 1.1: a 1.0 daemon leaves it out.
     return Watch{field<bool>(j, "WATCH", "enable"), field<bool>(j, "WATCH", "raw"),
                  field<bool>(j, "WATCH", "binary"),
-                 optional_field<bool>(j, "WATCH", "shm").value_or(false)};
+                 optional_field<bool>(j, "WATCH", "shm").value_or(false),
+                 optional_field<bool>(j, "WATCH", "tilt").value_or(false)};  // 1.3
+  if (cls == "LEVEL")
+    return Level{field<std::string>(j, "LEVEL", "event"),
+                 optional_field<std::string>(j, "LEVEL", "message"),
+                 optional_field<double>(j, "LEVEL", "roll_deg"),
+                 optional_field<double>(j, "LEVEL", "pitch_deg"),
+                 optional_field<double>(j, "LEVEL", "yaw_deg")};
   if (cls == "SAMPLE_RING")
     return SampleRing{field<std::uint32_t>(j, "SAMPLE_RING", "capacity"),
                       field<std::uint32_t>(j, "SAMPLE_RING", "record_size"),

@@ -12,8 +12,10 @@ namespace accelcal::protocol {
 std::string encode(const Message& message);
 
 // SAMPLE is encoded for every sample: this appends to `out` without building a JSON tree.
-// `with_raw` false leaves "raw" out even when the sample has it (clients that did not ask).
-void append_sample(const Sample& sample, std::string& out, bool with_raw = true);
+// `with_raw` false leaves "raw" out even when the sample has it (clients that did not ask);
+// `with_tilt` the same for roll_deg / pitch_deg.
+void append_sample(const Sample& sample, std::string& out, bool with_raw = true,
+                   bool with_tilt = true);
 
 // Parses one line (with or without its '\n'). Throws accelcal::Error naming the field or the
 // column for malformed JSON, an unknown class or a missing or mistyped field.

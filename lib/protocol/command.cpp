@@ -12,7 +12,7 @@ namespace accelcal::protocol {
 
 namespace {
 
-constexpr std::array<std::pair<CommandKind, std::string_view>, 7> kCommandNames{{
+constexpr std::array<std::pair<CommandKind, std::string_view>, 8> kCommandNames{{
     {CommandKind::kWatch, "WATCH"},
     {CommandKind::kPoll, "POLL"},
     {CommandKind::kStatus, "STATUS"},
@@ -20,6 +20,7 @@ constexpr std::array<std::pair<CommandKind, std::string_view>, 7> kCommandNames{
     {CommandKind::kFinish, "FINISH"},
     {CommandKind::kCancel, "CANCEL"},
     {CommandKind::kCalibration, "CALIBRATION"},
+    {CommandKind::kLevel, "LEVEL"},
 }};
 
 bool is_name_char(char c) {
@@ -43,15 +44,59 @@ Watch parse_watch(std::string_view body, std::size_t column) {
                    : key == "raw"    ? &watch.raw
                    : key == "binary" ? &watch.binary
                    : key == "shm"    ? &watch.shm
+                   : key == "tilt"   ? &watch.tilt
                                      : nullptr;
     if (target == nullptr)
       throw Error(fmt::format("?WATCH field '{}'", key),
-                  "unknown (expected enable, raw, binary or shm)");
+                  "unknown (expected enable, raw, binary, shm or tilt)");
     if (!value.is_boolean())
       throw Error(fmt::format("?WATCH field '{}'", key), "must be true or false");
     *target = value.get<bool>();
   }
   return watch;
+}
+
+nlohmann::json parse_object(std::string_view body, std::size_t column, const char* command) {
+  nlohmann::json j;
+  try {
+    j = parse_json_text(body);
+  } catch (const JsonTextError& e) {
+    throw Error(fmt::format("column {}", column + e.offset()),
+                fmt::format("malformed JSON in ?{}: {}", command, e.reason()));
+  }
+  if (!j.is_object())
+    throw Error(fmt::format("column {}", column),
+                fmt::format("?{}= expects a JSON object", command));
+  return j;
+}
+
+LevelRequest parse_level(std::string_view body, std::size_t column) {
+  const nlohmann::json j = parse_object(body, column, "LEVEL");
+  LevelRequest level;
+  bool clear = false, heading = false;
+  for (const auto& [key, value] : j.items()) {
+    if (key == "clear") {
+      if (!value.is_boolean())
+        throw Error("?LEVEL field 'clear'", "must be true or false");
+      clear = value.get<bool>();
+    } else if (key == "heading") {
+      const auto axis =
+          value.is_string() ? raised_axis_from_string(value.get<std::string>()) : std::nullopt;
+      if (!axis)
+        throw Error("?LEVEL field 'heading'",
+                    "expected the raised end of the carrier: \"+x\", \"-x\", \"+y\" or \"-y\"");
+      heading = true;
+      level.raised = *axis;
+    } else {
+      throw Error(fmt::format("?LEVEL field '{}'", key), "unknown (expected clear or heading)");
+    }
+  }
+  if (clear && heading)
+    throw Error("?LEVEL", "clear and heading exclude each other");
+  level.step = clear     ? LevelRequest::Step::kClear
+               : heading ? LevelRequest::Step::kHeading
+                         : LevelRequest::Step::kLevel;
+  return level;
 }
 
 }  // namespace
@@ -66,7 +111,7 @@ const char* command_name(CommandKind kind) {
 
 bool is_control(CommandKind kind) {
   return kind == CommandKind::kCalibrate || kind == CommandKind::kFinish ||
-         kind == CommandKind::kCancel;
+         kind == CommandKind::kCancel || kind == CommandKind::kLevel;
 }
 
 Command parse_command(std::string_view line) {
@@ -98,6 +143,10 @@ Command parse_command(std::string_view line) {
   }
   if (rest.front() != '=')
     throw Error(fmt::format("column {}", end + 1), "expected ';' or '=' after the command name");
+  if (command.kind == CommandKind::kLevel) {
+    command.level = parse_level(rest.substr(1), end + 2);
+    return command;
+  }
   if (command.kind != CommandKind::kWatch)
     throw Error(fmt::format("column {}", end + 1),
                 fmt::format("?{} takes no argument", command_name(command.kind)));
@@ -107,10 +156,23 @@ Command parse_command(std::string_view line) {
 
 std::string format_command(const Command& command) {
   if (command.kind == CommandKind::kWatch)
-    return fmt::format(R"(?WATCH={{"enable":{},"raw":{},"binary":{},"shm":{}}};)"
+    // "tilt" only when asked: a daemon before 1.3 refuses a field it does not know.
+    return fmt::format(R"(?WATCH={{"enable":{},"raw":{},"binary":{},"shm":{}{}}};)"
                        "\n",
                        command.watch.enable, command.watch.raw, command.watch.binary,
-                       command.watch.shm);
+                       command.watch.shm, command.watch.tilt ? R"(,"tilt":true)" : "");
+  if (command.kind == CommandKind::kLevel) {
+    switch (command.level.step) {
+      case LevelRequest::Step::kLevel:
+        return "?LEVEL;\n";
+      case LevelRequest::Step::kClear:
+        return "?LEVEL={\"clear\":true};\n";
+      case LevelRequest::Step::kHeading:
+        return fmt::format(R"(?LEVEL={{"heading":"{}"}};)"
+                           "\n",
+                           to_string(command.level.raised));
+    }
+  }
   return fmt::format("?{};\n", command_name(command.kind));
 }
 

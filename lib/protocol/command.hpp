@@ -4,6 +4,7 @@
 #include <string>
 #include <string_view>
 
+#include "accelcal/alignment.hpp"
 #include "protocol/messages.hpp"
 
 namespace accelcal::protocol {
@@ -16,11 +17,22 @@ enum class CommandKind {
   kFinish,       // ?FINISH;       end it and solve (privileged)
   kCancel,       // ?CANCEL;       end it, keep the stored calibration (privileged)
   kCalibration,  // ?CALIBRATION;  the stored calibration
+  kLevel,        // ?LEVEL;        record the carrier's frame (privileged; LevelRequest)
+};
+
+// ?LEVEL; records the carrier resting level (roll, pitch; yaw back to 0);
+// ?LEVEL={"heading":"+x"}; the yaw, from the carrier tilted with its +x end raised;
+// ?LEVEL={"clear":true}; removes the alignment.
+struct LevelRequest {
+  enum class Step { kLevel, kHeading, kClear };
+  Step step = Step::kLevel;
+  RaisedAxis raised = RaisedAxis::kPlusX;  // for kHeading
 };
 
 struct Command {
   CommandKind kind = CommandKind::kStatus;
-  Watch watch;  // only for kWatch; fields missing in the request keep these defaults
+  Watch watch;         // only for kWatch; fields missing in the request keep these defaults
+  LevelRequest level;  // only for kLevel
 };
 
 const char* command_name(CommandKind kind);  // "WATCH", ...

@@ -28,6 +28,8 @@ const char* class_name(const Message& message) {
           return "SAMPLE_RING";
         else if constexpr (std::is_same_v<T, Health>)
           return "HEALTH";
+        else if constexpr (std::is_same_v<T, Level>)
+          return "LEVEL";
         else
           return "ERROR";
       },

@@ -16,7 +16,8 @@ namespace accelcal::protocol {
 
 // Bumped: major on an incompatible change, minor when fields or classes are added.
 inline constexpr int kProtocolMajor = 1;
-inline constexpr int kProtocolMinor = 2;  // 1: WATCH shm, SAMPLE_RING; 2: HEALTH
+inline constexpr int kProtocolMinor =
+    3;  // 1: WATCH shm, SAMPLE_RING; 2: HEALTH; 3: ?LEVEL, WATCH tilt
 
 using Vector3 = std::array<double, 3>;
 
@@ -36,6 +37,10 @@ struct Sample {
   std::optional<Vector3> raw_g;  // the driver's reading in nominal g (only for WATCH raw)
   std::optional<double> temp_c;
   bool calibrated = false;  // false: acc uses the nominal scale, no stored calibration
+  // Roll and pitch of `acc` (the carrier's, once levelled), degrees: the mean of the current
+  // still hold; only while still and only for WATCH tilt.
+  std::optional<double> roll_deg;
+  std::optional<double> pitch_deg;
 };
 
 // In-service health (calib::HealthMonitor): a check of |a| against g over a still window
@@ -110,6 +115,18 @@ struct Watch {
   bool raw = false;     // include the driver reading (raw_g) in SAMPLE
   bool binary = false;  // samples as binary records (binary_sample.hpp) instead of JSON
   bool shm = false;     // samples in a shared-memory ring (sample_ring.hpp), none on the socket
+  bool tilt = false;    // SAMPLE carries roll_deg / pitch_deg while the sensor is still (JSON)
+};
+
+// Answer to ?LEVEL: the request was taken ("waiting": hold the carrier still), or its outcome
+// ("stored", "cleared"). A refusal is an ERROR.
+struct Level {
+  std::string event;  // "waiting", "stored", "cleared"
+  std::optional<std::string> message;
+  // The stored mounting (alignment.hpp MountAngles), degrees; with "stored".
+  std::optional<double> roll_deg;
+  std::optional<double> pitch_deg;
+  std::optional<double> yaw_deg;
 };
 
 // The shared-memory sample ring (sample_ring.hpp), sent after WATCH with shm: the line carries
@@ -131,7 +148,7 @@ struct ErrorMessage {
 };
 
 using Message = std::variant<Version, Sample, Status, CalProgress, CalResult, CalibrationInfo,
-                             Watch, Overflow, ErrorMessage, SampleRing, Health>;
+                             Watch, Overflow, ErrorMessage, SampleRing, Health, Level>;
 
 // The "class" string of each message type, e.g. "CAL_PROGRESS".
 const char* class_name(const Message& message);

@@ -23,14 +23,16 @@ PhysicsSource sim_physics(std::shared_ptr<sim::Operator> op, sim::SensorModel mo
   if (options.temperature)
     options.temperature->validate("sim temperature");
   return [op = std::move(op), model = std::move(model), rng, t0 = options.t0_ns,
-          profile = options.temperature, power_on = options.temperature_t0_ns](std::int64_t t_ns) {
+          profile = options.temperature, power_on = options.temperature_t0_ns,
+          mount = options.mount](std::int64_t t_ns) {
     const double t_s = static_cast<double>(t_ns - t0) * 1e-9;
     const double temp_c =
         profile ? profile->at(static_cast<double>(t_ns - power_on) * 1e-9) : op->temperature_c(t_s);
-    const Eigen::Vector3d reading = model.measure(op->specific_force_g(t_s), temp_c, *rng);
+    const Eigen::Vector3d reading = model.measure(mount * op->specific_force_g(t_s), temp_c, *rng);
     // Angular rate of the intended pose: |u x u'| / dt is the rate perpendicular to "up".
     constexpr double kDt = 1e-3;
-    const Eigen::Vector3d omega_rad_s = op->nominal_up(t_s).cross(op->nominal_up(t_s + kDt)) / kDt;
+    const Eigen::Vector3d omega_rad_s =
+        mount * (op->nominal_up(t_s).cross(op->nominal_up(t_s + kDt)) / kDt);
     PhysicsSample s;
     for (int axis = 0; axis < 3; ++axis) {
       s.accel_g[static_cast<std::size_t>(axis)] = reading[axis];

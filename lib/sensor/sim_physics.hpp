@@ -8,6 +8,7 @@
 //   SimChip chip(clock.source(), sim_physics(op, model, {.t0_ns = clock.now_ns()}));
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -26,6 +27,9 @@ struct SimPhysicsOptions {
   // the operator does); unset: the operator's script's temperature.
   std::optional<sim::TemperatureProfile> temperature = std::nullopt;
   std::int64_t temperature_t0_ns = 0;
+  // The chip's mounting in what the operator turns (a carrier): sensor <- carrier. The
+  // operator's poses and forces are the carrier's; the chip reads them turned by this.
+  Eigen::Matrix3d mount = Eigen::Matrix3d::Identity();
 };
 
 // `model` must work in g with quantisation and saturation off (the chip does both for its

@@ -131,10 +131,11 @@ TEST(CalibrationJson, TruncatedFileGivesLineAndColumn) {
 }
 
 TEST(CalibrationJson, WrongVersionAndFormatAreRefused) {
-  const json v3 = 3;
-  EXPECT_NE(load_error(with_field(json::json_pointer("/version"), &v3))
-                .find("field 'version': unsupported version 3"),
-            std::string::npos);
+  const json v4 = 4;
+  EXPECT_NE(
+      load_error(with_field(json::json_pointer("/version"), &v4))
+          .find("field 'version': unsupported version 4 (this accelcal reads versions 1 to 3)"),
+      std::string::npos);
   const json other = "something-else";
   EXPECT_NE(load_error(with_field(json::json_pointer("/format"), &other)).find("field 'format'"),
             std::string::npos);
@@ -333,6 +334,98 @@ TEST(CalibrationTemperature, ApplyUsesTheReadingsTemperature) {
   EXPECT_NEAR(a.z(), 9.80665 * 1.01, 1e-12);
   EXPECT_EQ(c.apply(p, std::nan("")), c.apply(p));
   EXPECT_EQ(c.apply(p, 25.0), c.apply(p));
+}
+
+}  // namespace
+}  // namespace accelcal::io
+
+namespace accelcal::io {
+namespace {
+
+Calibration with_alignment() {
+  Calibration c = testing::full_calibration();
+  CarrierAlignment a;
+  a.rotation = level_rotation(Eigen::Vector3d(-0.0314, 0.0419, 0.9986));  // about 3 deg
+  a.created_utc = "2026-12-21T16:30:00Z";
+  c.alignment = a;
+  return c;
+}
+
+std::string alignment_text_with(const Calibration& c, const char* pointer, const json* value) {
+  json j = json::parse(calibration_to_text(c));
+  if (value == nullptr)
+    j[json::json_pointer(pointer).parent_pointer()].erase(json::json_pointer(pointer).back());
+  else
+    j[json::json_pointer(pointer)] = *value;
+  return j.dump(2);
+}
+
+TEST(CalibrationJsonAlignment, RoundTripsAsVersion3WithTheAnglesForPeople) {
+  Calibration c = with_alignment();
+  c.alignment->heading_from = RaisedAxis::kMinusY;
+  const std::string text = calibration_to_text(c);
+  const json j = json::parse(text);
+  EXPECT_EQ(j["version"], 3);
+  const MountAngles m = mount_angles(c.alignment->rotation);
+  EXPECT_EQ(j["alignment"]["roll_deg"], m.roll_deg);
+  EXPECT_EQ(j["alignment"]["heading_from"], "-y");
+  const Calibration back = parse_calibration(text, "cal.json");
+  ASSERT_TRUE(back.alignment);
+  EXPECT_EQ(back.alignment->rotation, c.alignment->rotation);
+  EXPECT_EQ(back.alignment->heading_from, RaisedAxis::kMinusY);
+  EXPECT_EQ(back.alignment->created_utc, "2026-12-21T16:30:00Z");
+  EXPECT_EQ(calibration_to_text(back), text);
+  // With temperature terms too: still version 3, both kept.
+  Calibration both = with_alignment();
+  both.temperature = TemperatureModel{};
+  const Calibration both_back = parse_calibration(calibration_to_text(both), "cal.json");
+  EXPECT_TRUE(both_back.alignment && both_back.temperature);
+  // The correction is R M (p - b).
+  const Eigen::Vector3d p(33000.0, 33500.0, 36000.0);
+  EXPECT_LT((back.apply(p) - c.alignment->rotation * c.matrix * (p - c.bias)).norm(), 1e-12);
+}
+
+TEST(CalibrationJsonAlignment, ARotationThatIsNoRotationIsRefusedNamingTheField) {
+  const Calibration c = with_alignment();
+  const json scaled = json::array(
+      {json::array({1.01, 0.0, 0.0}), json::array({0.0, 1.0, 0.0}), json::array({0.0, 0.0, 1.0})});
+  const json mirrored = json::array(
+      {json::array({1.0, 0.0, 0.0}), json::array({0.0, 1.0, 0.0}), json::array({0.0, 0.0, -1.0})});
+  const json short_row = json::array(
+      {json::array({1.0, 0.0}), json::array({0.0, 1.0, 0.0}), json::array({0.0, 0.0, 1.0})});
+  const json bad_axis = "+z";
+  EXPECT_NE(load_error(alignment_text_with(c, "/alignment/rotation", &scaled))
+                .find("cal.json: field 'alignment'.'rotation': not a rotation: not orthonormal"),
+            std::string::npos);
+  EXPECT_NE(load_error(alignment_text_with(c, "/alignment/rotation", &mirrored))
+                .find("field 'alignment'.'rotation': not a rotation: determinant -1"),
+            std::string::npos);
+  EXPECT_NE(load_error(alignment_text_with(c, "/alignment/rotation", &short_row))
+                .find("field 'alignment'.'rotation'[0]"),
+            std::string::npos);
+  EXPECT_NE(load_error(alignment_text_with(c, "/alignment/rotation", nullptr))
+                .find("field 'alignment'.'rotation': missing"),
+            std::string::npos);
+  EXPECT_NE(load_error(alignment_text_with(c, "/alignment/heading_from", &bad_axis))
+                .find("field 'alignment'.'heading_from'"),
+            std::string::npos);
+}
+
+TEST(CalibrationJsonAlignment, VersionsThatCannotHoldAnAlignmentRefuseIt) {
+  // A version 2 reader refuses version 3 by its number; this reader refuses an alignment in a
+  // version 1 or 2 file (never read as the chip's frame) and a version 3 file without one.
+  const json v2 = 2, v1 = 1;
+  Calibration c = with_alignment();
+  c.temperature = TemperatureModel{};
+  EXPECT_NE(load_error(alignment_text_with(c, "/version", &v2))
+                .find("field 'alignment': only version 3 files have an alignment"),
+            std::string::npos);
+  EXPECT_NE(load_error(alignment_text_with(with_alignment(), "/version", &v1))
+                .find("field 'alignment': only version 3"),
+            std::string::npos);
+  EXPECT_NE(load_error(alignment_text_with(with_alignment(), "/alignment", nullptr))
+                .find("field 'alignment': missing (required in version 3)"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -68,6 +68,37 @@ TEST(Codec, SampleWithoutRawLeavesTheRawReadingOut) {
   EXPECT_NEAR(back.acc_mps2[1], s.acc_mps2[1], 1e-6);
 }
 
+// WATCH tilt (1.2): roll and pitch only for the clients that asked, and only when known.
+TEST(Codec, SampleCarriesTheTiltOnlyWhenAskedAndKnown) {
+  Sample s = example_sample();
+  s.roll_deg = 2.43219;
+  s.pitch_deg = -1.79993;
+  std::string with_tilt, without;
+  append_sample(s, with_tilt, false, true);
+  append_sample(s, without, false, false);
+  EXPECT_NE(with_tilt.find(R"("roll_deg":2.4322,"pitch_deg":-1.7999)"), std::string::npos)
+      << with_tilt;
+  EXPECT_EQ(without.find("roll_deg"), std::string::npos) << without;
+  const Sample back = std::get<Sample>(decode(with_tilt));
+  EXPECT_NEAR(*back.roll_deg, 2.4322, 1e-9);
+  EXPECT_NEAR(*back.pitch_deg, -1.7999, 1e-9);
+  EXPECT_FALSE(std::get<Sample>(decode(without)).roll_deg);
+  s.roll_deg.reset();  // moving: no tilt
+  std::string moving;
+  append_sample(s, moving, false, true);
+  EXPECT_EQ(moving.find("roll_deg"), std::string::npos) << moving;
+  const Level l{"stored", "level stored", 2.4, 1.8, 0.0};
+  const auto lb = std::get<Level>(decode(encode(l)));
+  EXPECT_EQ(lb.event, "stored");
+  EXPECT_DOUBLE_EQ(*lb.pitch_deg, 1.8);
+  EXPECT_EQ(std::string(class_name(lb)), "LEVEL");
+  EXPECT_TRUE(std::get<Watch>(decode(encode(Watch{true, false, false, false, true}))).tilt);
+  // A 1.1 daemon's WATCH has no tilt: false.
+  EXPECT_FALSE(
+      std::get<Watch>(decode(R"({"class":"WATCH","enable":true,"raw":false,"binary":false})"))
+          .tilt);
+}
+
 // STATUS carries every driver and server counter by name (issue 11 item 7).
 TEST(Codec, StatusCountersRoundTripByName) {
   Status s;

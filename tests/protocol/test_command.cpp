@@ -35,6 +35,46 @@ TEST(Command, WatchTakesItsJsonAndKeepsDefaults) {
   EXPECT_TRUE(back.watch.enable && back.watch.binary && !back.watch.raw);
 }
 
+TEST(Command, LevelTakesItsStepAndRoundTrips) {
+  using Step = LevelRequest::Step;
+  EXPECT_EQ(parse_command("?LEVEL;").level.step, Step::kLevel);
+  EXPECT_TRUE(is_control(CommandKind::kLevel));
+  EXPECT_EQ(parse_command(R"(?LEVEL={"clear":true};)").level.step, Step::kClear);
+  const Command heading = parse_command(R"(?LEVEL={"heading":"-y"};)");
+  EXPECT_EQ(heading.level.step, Step::kHeading);
+  EXPECT_EQ(heading.level.raised, RaisedAxis::kMinusY);
+  for (const Command& c :
+       {parse_command("?LEVEL;"), parse_command(R"(?LEVEL={"clear":true})"), heading}) {
+    std::string line = format_command(c);
+    line.pop_back();
+    const Command back = parse_command(line);
+    EXPECT_EQ(back.kind, CommandKind::kLevel);
+    EXPECT_EQ(back.level.step, c.level.step);
+    EXPECT_EQ(back.level.raised, c.level.raised);
+  }
+  const auto message = [](const char* line) {
+    try {
+      parse_command(line);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(message(R"(?LEVEL={"heading":"z"})").find("?LEVEL field 'heading'"), std::string::npos);
+  EXPECT_NE(message(R"(?LEVEL={"clear":1})").find("must be true or false"), std::string::npos);
+  EXPECT_NE(message(R"(?LEVEL={"yaw":1})").find("unknown"), std::string::npos);
+  EXPECT_NE(message(R"(?LEVEL={"clear":true,"heading":"+x"})").find("exclude"), std::string::npos);
+  // WATCH tilt: sent only when asked (a 1.1 daemon refuses a field it does not know).
+  Command watch;
+  watch.kind = CommandKind::kWatch;
+  watch.watch.enable = true;
+  EXPECT_EQ(format_command(watch).find("tilt"), std::string::npos);
+  watch.watch.tilt = true;
+  std::string line = format_command(watch);
+  line.pop_back();
+  EXPECT_TRUE(parse_command(line).watch.tilt);
+}
+
 TEST(Command, MistakesNameTheColumn) {
   auto message = [](const char* line) {
     try {

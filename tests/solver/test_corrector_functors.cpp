@@ -2,6 +2,7 @@
 // agree with the closed forms the covariance and next-best search use.
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
 #include <cmath>
 #include <random>
 
@@ -87,6 +88,40 @@ TEST(Corrector, AppliesTemperatureTermsAsCalibrationApplyDoes) {
   EXPECT_EQ(corr.apply(Eigen::Vector3d(0.1, 0.2, 1.0), std::nan("")),
             corr.apply(Eigen::Vector3d(0.1, 0.2, 1.0)));
   EXPECT_FALSE(Corrector(Calibration{}).has_temperature());
+}
+
+// The carrier's frame is folded into the one matrix: R M, no second product per sample.
+TEST(Corrector, FoldsTheAlignmentIntoTheOneMatrix) {
+  Calibration c;
+  c.matrix << 9.9, 0.1, -0.2, 0.0, 9.7, 0.05, 0.0, 0.0, 9.8;
+  c.bias = Eigen::Vector3d(0.03, -0.04, 0.08);
+  CarrierAlignment a;
+  a.rotation = level_rotation(Eigen::Vector3d(0.04, -0.03, 1.0));
+  c.alignment = a;
+  const Corrector corr(c);
+  EXPECT_TRUE(corr.matrix() == a.rotation * c.matrix);
+  EXPECT_FALSE(corr.rotates_after_drift());
+  expect_matches_apply(c, corr);
+  // The level reading comes out straight up.
+  const Eigen::Vector3d level_reading =
+      c.matrix.inverse() * a.rotation.transpose() * Eigen::Vector3d(0, 0, 9.80665) + c.bias;
+  const Eigen::Vector3d up = corr.apply(level_reading);
+  EXPECT_NEAR(up.x(), 0.0, 1e-12);
+  EXPECT_NEAR(up.y(), 0.0, 1e-12);
+  EXPECT_NEAR(up.z(), 9.80665, 1e-12);
+  // With temperature terms the drift D(T) sits between R and M: R D(T) M, as Calibration does.
+  TemperatureModel t;
+  t.reference_c = 28.0;
+  t.bias_per_c = Eigen::Vector3d(4e-4, -3e-4, 8e-4);
+  t.scale_per_c = Eigen::Vector3d(2e-4, -1e-4, 3e-4);
+  c.temperature = t;
+  const Corrector warm(c);
+  EXPECT_TRUE(warm.rotates_after_drift());
+  expect_matches_apply(c, warm);
+  for (const double temp : {10.0, 28.0, 60.0}) {
+    const Eigen::Vector3d p(0.3, -0.2, 0.95);
+    EXPECT_LT((warm.apply(p, temp) - c.apply(p, temp)).norm(), 1e-12) << temp;
+  }
 }
 
 TEST(NormResidualFunctor, ResidualAndJacobianMatchClosedForm) {

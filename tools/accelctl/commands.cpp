@@ -188,12 +188,14 @@ int cmd_health(const Common& c, double wait_s) {
   return health->verdict == "ok" ? kExitOk : health->verdict == "degraded" ? 4 : 5;
 }
 
-int cmd_watch(const Common& c, bool raw, bool binary, bool shm, std::uint64_t count) {
+int cmd_watch(const Common& c, bool raw, bool binary, bool shm, std::uint64_t count, bool tilt) {
   catch_interrupts();
   Connection connection = connect(c);
   if (shm)
     return watch_ring(c, connection, raw, count);
-  connection.send(watch_command(raw, binary));
+  Command watch = watch_command(raw, binary);
+  watch.watch.tilt = tilt;
+  connection.send(watch);
   std::uint64_t seen = 0;
   while (!g_interrupted && (count == 0 || seen < count)) {
     std::optional<protocol::Message> message;
@@ -215,6 +217,33 @@ int cmd_control(const Common& c, const std::string& name) {
   connection.send_line("?" + name + ";\n");
   const protocol::Status status = reply<protocol::Status>(connection, c);
   std::cout << "accelctl: " << name << " done; now " << status.state << "\n";
+  return kExitOk;
+}
+
+int cmd_level(const Common& c, bool clear, const std::string& heading, double max_wait_s) {
+  Command cmd = command(CommandKind::kLevel);
+  if (clear) {
+    cmd.level.step = protocol::LevelRequest::Step::kClear;
+  } else if (!heading.empty()) {
+    const auto axis = raised_axis_from_string(heading);
+    if (!axis)
+      throw Error("--heading",
+                  "expected the raised end: +x, -x, +y or -y, got \"" + heading + "\"");
+    cmd.level.step = protocol::LevelRequest::Step::kHeading;
+    cmd.level.raised = *axis;
+  }
+  Connection connection = connect(c);
+  connection.send(cmd);
+  const protocol::Level first = reply<protocol::Level>(connection, c);
+  if (first.event == "waiting") {
+    std::cerr << "accelctl: " << first.message.value_or("waiting") << "\n";
+    Common wait = c;
+    wait.timeout = std::chrono::milliseconds(static_cast<long>(max_wait_s * 1000));
+    const protocol::Level done = reply<protocol::Level>(connection, wait);
+    std::cout << "accelctl: " << done.message.value_or(done.event) << "\n";
+  } else {
+    std::cout << "accelctl: " << first.message.value_or(first.event) << "\n";
+  }
   return kExitOk;
 }
 

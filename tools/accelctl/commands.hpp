@@ -29,7 +29,13 @@ int cmd_status(const Common& c);
 // Exit 0 ok, 4 degraded, 5 recalibrate, 1 no check yet.
 int cmd_health(const Common& c, double wait_s);
 // shm: samples from the daemon's shared-memory ring (SAMPLE_RING), other objects from the socket.
-int cmd_watch(const Common& c, bool raw, bool binary, bool shm, std::uint64_t count);
+// tilt: SAMPLE carries the carrier's roll and pitch while still (JSON stream only).
+int cmd_watch(const Common& c, bool raw, bool binary, bool shm, std::uint64_t count,
+              bool tilt = false);
+// ?LEVEL: records the carrier resting level (heading empty), the heading from the carrier
+// tilted with its `heading` end raised ("+x", ...), or clears the alignment; waits for the
+// daemon to report the outcome (it needs the carrier still for a few seconds).
+int cmd_level(const Common& c, bool clear, const std::string& heading, double max_wait_s);
 int cmd_calibrate(const Common& c, bool start, double max_wait_s);
 int cmd_control(const Common& c, const std::string& command);  // "FINISH", "CANCEL", "CALIBRATE"
 // truth_file: a simulated sensor's true error (calibration JSON): also prints the error the

@@ -52,6 +52,8 @@ std::string format_sample(const protocol::Sample& s) {
         fmt::format("  raw {:+.5f} {:+.5f} {:+.5f} g", (*s.raw_g)[0], (*s.raw_g)[1], (*s.raw_g)[2]);
   if (s.temp_c)
     out += fmt::format("  {:.1f} C", *s.temp_c);
+  if (s.roll_deg && s.pitch_deg)
+    out += fmt::format("  roll {:+.3f} pitch {:+.3f} deg", *s.roll_deg, *s.pitch_deg);
   out += s.calibrated ? "" : "  (uncalibrated)";
   return out;
 }
@@ -117,6 +119,19 @@ std::string format_calibration(const nlohmann::json& c) {
         q.value("orientations", 0), q.value("converged", false) ? "yes" : "no");
   }
   out += fmt::format("created:    {}\n", c.value("created_utc", "?"));
+  if (const auto a = c.find("alignment"); a != c.end() && a->is_object()) {
+    out += fmt::format(
+        "alignment:  carrier's frame (a = R M (p - b)): roll {:+.3f} deg, pitch {:+.3f} deg, "
+        "yaw {}{}\n",
+        a->value("roll_deg", 0.0), a->value("pitch_deg", 0.0),
+        a->contains("heading_from")
+            ? fmt::format("{:+.3f} deg (from raising {})", a->value("yaw_deg", 0.0),
+                          a->value("heading_from", "?"))
+            : std::string("0 (not measured)"),
+        a->contains("created_utc") ? ", recorded " + a->value("created_utc", "?") : "");
+  } else {
+    out += "alignment:  none (acceleration in the chip's frame; accelctl level records one)\n";
+  }
   return out;
 }
 

@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   health->add_flag("--json", common.json, "print the HEALTH object");
   health->add_option("--wait", health_wait_s, "wait up to this many seconds for a first check");
 
-  bool raw = false, binary = false, shm = false;
+  bool raw = false, binary = false, shm = false, tilt = false;
   std::uint64_t count = 0;
   auto* watch = app.add_subcommand("watch", "print samples as they come");
   watch->add_flag("--raw", raw, "also the driver's reading in g");
@@ -40,6 +40,9 @@ int main(int argc, char** argv) {
   watch->add_flag("--shm", shm, "read samples from the daemon's shared-memory ring")
       ->excludes("--binary");
   watch->add_option("-n,--count", count, "stop after N samples (0: until interrupted)");
+  watch->add_flag("--tilt", tilt, "also roll and pitch (degrees) while the sensor is still")
+      ->excludes("--binary")
+      ->excludes("--shm");
 
   bool no_start = false;
   double max_wait_s = 3600.0;
@@ -51,6 +54,23 @@ int main(int argc, char** argv) {
 
   auto* finish = app.add_subcommand("finish", "end the running session and solve");
   auto* cancel = app.add_subcommand("cancel", "end the running session, keep the stored one");
+
+  bool level_clear = false;
+  std::string level_heading;
+  double level_wait_s = 60.0;
+  auto* level = app.add_subcommand(
+      "level",
+      "record the carrier resting level: publish acceleration in the carrier's frame (roll, "
+      "pitch; --heading adds the yaw)");
+  level->add_flag("--clear", level_clear, "remove the alignment (back to the chip's frame)");
+  level
+      ->add_option("--heading", level_heading,
+                   "second pose: the carrier tilted (5 deg or more) with this end raised: +x, "
+                   "-x, +y or -y; gives the yaw")
+      ->check(CLI::IsMember({"+x", "-x", "+y", "-y"}))
+      ->excludes("--clear");
+  level->add_option("--max-wait", level_wait_s, "give up after this many seconds")
+      ->capture_default_str();
 
   auto* show = app.add_subcommand("show", "the stored calibration");
   show->add_flag("--json", common.json, "print the calibration file's JSON");
@@ -85,7 +105,9 @@ int main(int argc, char** argv) {
     if (health->parsed())
       return cmd_health(common, health_wait_s);
     if (watch->parsed())
-      return cmd_watch(common, raw, binary, shm, count);
+      return cmd_watch(common, raw, binary, shm, count, tilt);
+    if (level->parsed())
+      return cmd_level(common, level_clear, level_heading, level_wait_s);
     if (calibrate->parsed())
       return cmd_calibrate(common, !no_start, max_wait_s);
     if (finish->parsed())

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "accelcal/alignment.hpp"
+
 namespace accelcal {
 
 // Which parameters the solver estimates; see docs/architecture.md#models.
@@ -91,10 +93,12 @@ struct TemperatureModel {
 };
 
 struct Calibration {
-  // Version 2 adds `temperature`; a file without it is written as version 1, so readers that
-  // predate the temperature terms keep reading calibrations that have none, and refuse (by the
-  // version) those whose correction they could not apply.
-  static constexpr int kFormatVersion = 2;
+  // Version 2 adds `temperature`, version 3 `alignment` (the carrier's frame; temperature
+  // optional). A file is written with the lowest version that holds what it has, so readers
+  // that predate a term keep reading calibrations that have none, and refuse (by the version)
+  // those whose correction they could not apply.
+  static constexpr int kFormatVersion = 3;
+  static constexpr int kFormatVersionWithTemperature = 2;
   static constexpr int kFormatVersionWithoutTemperature = 1;
 
   Model model = Model::kAuto;
@@ -115,14 +119,22 @@ struct Calibration {
   std::string created_utc;  // ISO 8601, e.g. 2026-12-12T09:30:00Z
   SensorIdentity sensor;
   std::optional<TemperatureModel> temperature;  // absent: the correction ignores temperature
+  // The carrier's frame (`accelctl level`): a = R M (p - b). Absent: the chip's frame.
+  std::optional<CarrierAlignment> alignment;
 
-  // a [m/s^2] = M (p - b): at the reference temperature when there are temperature terms.
-  Eigen::Vector3d apply(const Eigen::Vector3d& p) const { return matrix * (p - bias); }
-  // a = M(T) (p - b(T)); a non-finite temp_c means the reference temperature.
+  // a [m/s^2] = R M (p - b): at the reference temperature when there are temperature terms;
+  // R is the identity without an alignment.
+  Eigen::Vector3d apply(const Eigen::Vector3d& p) const { return aligned(matrix * (p - bias)); }
+  // a = R M(T) (p - b(T)); a non-finite temp_c means the reference temperature.
   Eigen::Vector3d apply(const Eigen::Vector3d& p, double temp_c) const {
-    return matrix_at(temp_c) * (p - bias_at(temp_c));
+    return aligned(matrix_at(temp_c) * (p - bias_at(temp_c)));
   }
-  // M(T) = D(T) M and b(T) = b + c (T - T0); M and b without temperature terms.
+  // A corrected acceleration in the chip's frame turned into the carrier's (R a).
+  Eigen::Vector3d aligned(const Eigen::Vector3d& a_chip) const {
+    return alignment ? Eigen::Vector3d(alignment->rotation * a_chip) : a_chip;
+  }
+  // M(T) = D(T) M and b(T) = b + c (T - T0); M and b without temperature terms (the chip's
+  // frame: no alignment).
   Eigen::Matrix3d matrix_at(double temp_c) const;
   Eigen::Vector3d bias_at(double temp_c) const;
   // The predicted RMS error at temp_c (mg): quality.predicted_rms_error_mg without temperature
