@@ -67,7 +67,14 @@ Daemon::Daemon(Config config, DaemonOptions options)
     if (sensor_ && sensor_->simulated())
       sensor_->simulated()->guidance(up, n);
   };
-  hooks.store = [this](const Calibration& cal) { return store(cal); };
+  hooks.store = [this](const Calibration& solved) {
+    // A new calibration of the same chip keeps the carrier's frame: the mounting did not
+    // change, and the solver's frame is the chip's own (its x axis and xy plane) every time.
+    Calibration cal = solved;
+    if (!cal.alignment && calibration_ && calibration_->alignment)
+      cal.alignment = calibration_->alignment;
+    return store(cal);
+  };
   hooks.holds = [this](const std::vector<Orientation>& fresh,
                        const std::vector<calib::KeptHoldVerdict>& verdicts) {
     keep_holds(fresh, verdicts);
@@ -257,12 +264,7 @@ void Daemon::use_calibration(std::optional<Calibration> cal) {
   session_->set_calibrated(calibration_.has_value());
 }
 
-std::string Daemon::store(const Calibration& solved) {
-  // A new calibration of the same chip keeps the carrier's frame: the mounting did not change,
-  // and the solver's frame is the chip's own (its x axis and xy plane) every time.
-  Calibration cal = solved;
-  if (!cal.alignment && calibration_ && calibration_->alignment)
-    cal.alignment = calibration_->alignment;
+std::string Daemon::store(const Calibration& cal) {
   try {
     store_->replace(cal, io::QualityGate::kPassed);
   } catch (const Error& e) {
