@@ -276,6 +276,49 @@ std::string Daemon::store(const Calibration& cal) {
   return {};
 }
 
+protocol::History Daemon::history() const {
+  protocol::History h;
+  for (const io::HistoryEntry& e : store_->history()) {
+    protocol::HistoryItem item;
+    item.number = e.number;
+    item.path = e.path.string();
+    if (!e.error.empty()) {
+      item.error = e.error;
+    } else {
+      if (!e.summary.created_utc.empty())
+        item.created_utc = e.summary.created_utc;
+      item.predicted_error_mg = e.summary.predicted_rms_error_mg;  // +inf is left out
+      item.residual_rms_mg = e.summary.residual_rms_mg;
+      item.orientations = e.summary.orientations;
+      item.temp_c = e.summary.temp_c;
+    }
+    h.entries.push_back(std::move(item));
+  }
+  return h;
+}
+
+protocol::Message Daemon::restore(std::uint64_t number, const std::string& source) {
+  // A session's result would replace the restored calibration a moment later, unasked.
+  if (session_->state() != SessionState::kStreaming)
+    return protocol::ErrorMessage{fmt::format(
+        "refused: a calibration session is {}; ?CANCEL; it or wait for its end, then restore",
+        to_string(session_->state()))};
+  Calibration restored;
+  try {
+    restored = store_->restore(static_cast<std::size_t>(number));
+  } catch (const Error& e) {
+    return protocol::ErrorMessage{std::string("restore failed, nothing changed: ") + e.what()};
+  }
+  use_calibration(restored);
+  calibration_note_.reset();
+  const std::string text =
+      fmt::format("{}: history entry {} restored (created {}); the one it replaced is entry 1",
+                  source, number, restored.created_utc.empty() ? "?" : restored.created_utc);
+  spdlog::info("calibration: {}", text);
+  broadcast_status(text);
+  return status();
+}
+
 void Daemon::on_sample(const sensor::RawSample& raw, std::int64_t t_mono_ns) {
   const Sample s = sensor::to_sample(raw);  // nominal g
   session_->push(s);
@@ -380,6 +423,12 @@ void Daemon::on_command(ClientId client, const protocol::Command& command) {
       server_->send(client, info);
       return;
     }
+    case CommandKind::kHistory:
+      server_->send(client, history());
+      return;
+    case CommandKind::kRestore:
+      server_->send(client, restore(command.restore_number, source));
+      return;
     case CommandKind::kCalibrate:
     case CommandKind::kFinish:
     case CommandKind::kCancel: {

@@ -64,6 +64,9 @@ class Daemon {
   void end_level_capture(const std::string& refusal);
   void use_calibration(std::optional<Calibration> cal);
   protocol::Status status() const;
+  protocol::History history() const;
+  // ?RESTORE: history entry `number` back in use; STATUS, or ERROR with the reason.
+  protocol::Message restore(std::uint64_t number, const std::string& source);
   void broadcast_status(std::optional<std::string> message);
   void report(const std::string& message);
   std::string state_summary() const;  // for systemd's STATUS=

@@ -1,6 +1,7 @@
 add_library(accelcal_core STATIC
   alignment.cpp
   calibration.cpp
+  calibration_summary.cpp
   device_access.cpp
   error.cpp
   gravity.cpp

@@ -199,11 +199,8 @@ std::vector<HistoryEntry> CalibrationStore::history() const {
     HistoryEntry e;
     e.number = ++number;
     e.path = path;
-    e.predicted_rms_error_mg = std::numeric_limits<double>::infinity();
     try {
-      const Calibration cal = load_calibration(path);
-      e.created_utc = cal.created_utc;
-      e.predicted_rms_error_mg = cal.quality.predicted_rms_error_mg;
+      e.summary = summarize(load_calibration(path));
     } catch (const Error& err) {
       e.error = err.what();
     }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "accelcal/calibration.hpp"
+#include "accelcal/calibration_summary.hpp"
 
 namespace accelcal::io {
 
@@ -26,9 +27,8 @@ struct StoreLoadResult {
 struct HistoryEntry {
   std::size_t number = 0;  // 1 = the calibration replaced most recently, 2 = the one before...
   std::filesystem::path path;
-  std::string created_utc;              // from the file, empty when it does not load
-  double predicted_rms_error_mg = 0.0;  // from the file, +inf when unknown
-  std::string error;                    // non-empty when the file does not load
+  CalibrationSummary summary;  // from the file; default (unbounded, empty) when it does not load
+  std::string error;           // non-empty when the file does not load
 };
 
 class CalibrationStore {

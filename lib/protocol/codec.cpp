@@ -121,6 +121,24 @@ json to_json(const CalibrationInfo& m) {
   return j;
 }
 
+json to_json(const History& m) {
+  json entries = json::array();
+  for (const HistoryItem& e : m.entries) {
+    json item{{"number", e.number}, {"path", e.path}};
+    if (e.error) {
+      item["error"] = *e.error;
+    } else {
+      put_optional(item, "created_utc", e.created_utc);
+      put_optional(item, "predicted_error_mg", e.predicted_error_mg);
+      put_optional(item, "residual_rms_mg", e.residual_rms_mg);
+      item["orientations"] = e.orientations;
+      put_optional(item, "temp_c", e.temp_c);
+    }
+    entries.push_back(std::move(item));
+  }
+  return {{"class", "HISTORY"}, {"entries", std::move(entries)}};
+}
+
 json to_json(const Watch& m) {
   return {{"class", "WATCH"},   {"enable", m.enable}, {"raw", m.raw},
           {"binary", m.binary}, {"shm", m.shm},       {"tilt", m.tilt}};
@@ -282,6 +300,29 @@ CalProgress progress_from(const json& j) {
   return p;
 }
 
+History history_from(const json& j) {
+  const auto it = j.find("entries");
+  if (it == j.end() || !it->is_array())
+    throw Error("HISTORY field 'entries'", "missing or not an array");
+  History h;
+  for (const json& e : *it) {
+    if (!e.is_object())
+      throw Error("HISTORY field 'entries'", "an entry is not an object");
+    constexpr const char* c = "HISTORY entry";
+    HistoryItem item;
+    item.number = field<std::uint64_t>(e, c, "number");
+    item.path = field<std::string>(e, c, "path");
+    item.error = optional_field<std::string>(e, c, "error");
+    item.created_utc = optional_field<std::string>(e, c, "created_utc");
+    item.predicted_error_mg = optional_field<double>(e, c, "predicted_error_mg");
+    item.residual_rms_mg = optional_field<double>(e, c, "residual_rms_mg");
+    item.orientations = optional_field<std::uint64_t>(e, c, "orientations").value_or(0);
+    item.temp_c = optional_field<double>(e, c, "temp_c");
+    h.entries.push_back(std::move(item));
+  }
+  return h;
+}
+
 }  // namespace
 
 void append_sample(const Sample& s, std::string& out, bool with_raw, bool with_tilt) {
@@ -352,6 +393,8 @@ Message decode(std::string_view line) {
   if (cls == "CALIBRATION")
     return CalibrationInfo{j.value("calibration", json()),
                            optional_field<std::string>(j, "CALIBRATION", "path")};
+  if (cls == "HISTORY")
+    return history_from(j);
   if (cls == "WATCH")
     // "shm" came with protocol 1.1: a 1.0 daemon leaves it out.
     return Watch{field<bool>(j, "WATCH", "enable"), field<bool>(j, "WATCH", "raw"),

@@ -12,7 +12,7 @@ namespace accelcal::protocol {
 
 namespace {
 
-constexpr std::array<std::pair<CommandKind, std::string_view>, 8> kCommandNames{{
+constexpr std::array<std::pair<CommandKind, std::string_view>, 10> kCommandNames{{
     {CommandKind::kWatch, "WATCH"},
     {CommandKind::kPoll, "POLL"},
     {CommandKind::kStatus, "STATUS"},
@@ -21,6 +21,8 @@ constexpr std::array<std::pair<CommandKind, std::string_view>, 8> kCommandNames{
     {CommandKind::kCancel, "CANCEL"},
     {CommandKind::kCalibration, "CALIBRATION"},
     {CommandKind::kLevel, "LEVEL"},
+    {CommandKind::kHistory, "HISTORY"},
+    {CommandKind::kRestore, "RESTORE"},
 }};
 
 bool is_name_char(char c) {
@@ -70,6 +72,21 @@ nlohmann::json parse_object(std::string_view body, std::size_t column, const cha
   return j;
 }
 
+// ?RESTORE={"number":N}: N a history entry's number, from 1.
+std::uint64_t parse_restore(std::string_view body, std::size_t column) {
+  const nlohmann::json j = parse_object(body, column, "RESTORE");
+  for (const auto& [key, value] : j.items()) {
+    if (key != "number")
+      throw Error(fmt::format("?RESTORE field '{}'", key), "unknown (expected number)");
+  }
+  const auto it = j.find("number");
+  if (it == j.end())
+    throw Error("?RESTORE field 'number'", "missing (the HISTORY entry to restore, from 1)");
+  if (!it->is_number_unsigned() || it->get<std::uint64_t>() == 0)
+    throw Error("?RESTORE field 'number'", "must be a whole number from 1 (HISTORY's number)");
+  return it->get<std::uint64_t>();
+}
+
 LevelRequest parse_level(std::string_view body, std::size_t column) {
   const nlohmann::json j = parse_object(body, column, "LEVEL");
   LevelRequest level;
@@ -111,7 +128,8 @@ const char* command_name(CommandKind kind) {
 
 bool is_control(CommandKind kind) {
   return kind == CommandKind::kCalibrate || kind == CommandKind::kFinish ||
-         kind == CommandKind::kCancel || kind == CommandKind::kLevel;
+         kind == CommandKind::kCancel || kind == CommandKind::kLevel ||
+         kind == CommandKind::kRestore;
 }
 
 Command parse_command(std::string_view line) {
@@ -139,12 +157,19 @@ Command parse_command(std::string_view line) {
   if (rest.empty()) {
     if (command.kind == CommandKind::kWatch)
       command.watch.enable = true;
+    if (command.kind == CommandKind::kRestore)
+      throw Error(fmt::format("column {}", end + 1),
+                  R"(?RESTORE needs the entry: ?RESTORE={"number":1}; (see ?HISTORY;))");
     return command;
   }
   if (rest.front() != '=')
     throw Error(fmt::format("column {}", end + 1), "expected ';' or '=' after the command name");
   if (command.kind == CommandKind::kLevel) {
     command.level = parse_level(rest.substr(1), end + 2);
+    return command;
+  }
+  if (command.kind == CommandKind::kRestore) {
+    command.restore_number = parse_restore(rest.substr(1), end + 2);
     return command;
   }
   if (command.kind != CommandKind::kWatch)
@@ -173,6 +198,10 @@ std::string format_command(const Command& command) {
                            to_string(command.level.raised));
     }
   }
+  if (command.kind == CommandKind::kRestore)
+    return fmt::format(R"(?RESTORE={{"number":{}}};)"
+                       "\n",
+                       command.restore_number);
   return fmt::format("?{};\n", command_name(command.kind));
 }
 

@@ -1,6 +1,7 @@
 // Commands clients send, gpsd style: `?NAME;` or `?NAME={json};`, one per line.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -18,6 +19,8 @@ enum class CommandKind {
   kCancel,       // ?CANCEL;       end it, keep the stored calibration (privileged)
   kCalibration,  // ?CALIBRATION;  the stored calibration
   kLevel,        // ?LEVEL;        record the carrier's frame (privileged; LevelRequest)
+  kHistory,      // ?HISTORY;      the calibrations the stored one replaced
+  kRestore,      // ?RESTORE={"number":N};  make history entry N the one in use (privileged)
 };
 
 // ?LEVEL; records the carrier resting level (roll, pitch; yaw back to 0);
@@ -33,6 +36,7 @@ struct Command {
   CommandKind kind = CommandKind::kStatus;
   Watch watch;         // only for kWatch; fields missing in the request keep these defaults
   LevelRequest level;  // only for kLevel
+  std::uint64_t restore_number = 0;  // only for kRestore: HISTORY's `number`, from 1
 };
 
 const char* command_name(CommandKind kind);  // "WATCH", ...

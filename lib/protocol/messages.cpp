@@ -30,6 +30,8 @@ const char* class_name(const Message& message) {
           return "HEALTH";
         else if constexpr (std::is_same_v<T, Level>)
           return "LEVEL";
+        else if constexpr (std::is_same_v<T, History>)
+          return "HISTORY";
         else
           return "ERROR";
       },

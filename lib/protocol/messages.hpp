@@ -17,7 +17,7 @@ namespace accelcal::protocol {
 // Bumped: major on an incompatible change, minor when fields or classes are added.
 inline constexpr int kProtocolMajor = 1;
 inline constexpr int kProtocolMinor =
-    3;  // 1: WATCH shm, SAMPLE_RING; 2: HEALTH; 3: ?LEVEL, WATCH tilt
+    3;  // 1: WATCH shm, SAMPLE_RING; 2: HEALTH; 3: ?LEVEL, WATCH tilt, ?HISTORY, ?RESTORE
 
 using Vector3 = std::array<double, 3>;
 
@@ -109,6 +109,23 @@ struct CalibrationInfo {
   std::optional<std::string> path;
 };
 
+// One calibration the stored one replaced, in HISTORY (reply to ?HISTORY;).
+struct HistoryItem {
+  std::uint64_t number = 0;  // 1: the one replaced most recently; what ?RESTORE= takes
+  std::string path;
+  std::optional<std::string> created_utc;
+  std::optional<double> predicted_error_mg;  // left out: unbounded
+  std::optional<double> residual_rms_mg;
+  std::uint64_t orientations = 0;
+  std::optional<double> temp_c;      // mean temperature of its accepted holds
+  std::optional<std::string> error;  // the file does not load: why (the other fields are absent)
+};
+
+// The calibrations the stored one replaced, most recent first.
+struct History {
+  std::vector<HistoryItem> entries;
+};
+
 // The client's watch settings, echoed after ?WATCH.
 struct Watch {
   bool enable = false;
@@ -148,7 +165,7 @@ struct ErrorMessage {
 };
 
 using Message = std::variant<Version, Sample, Status, CalProgress, CalResult, CalibrationInfo,
-                             Watch, Overflow, ErrorMessage, SampleRing, Health, Level>;
+                             Watch, Overflow, ErrorMessage, SampleRing, Health, Level, History>;
 
 // The "class" string of each message type, e.g. "CAL_PROGRESS".
 const char* class_name(const Message& message);

@@ -301,25 +301,18 @@ ordered_json recording(const Calibration& cal, const io::SampleFile& file) {
   return j;
 }
 
-ordered_json history_entry(const Calibration& cal, const std::string& source) {
+ordered_json history_entry(const CalibrationSummary& cal, const std::string& source) {
   ordered_json h;
   h["source"] = source;
   if (!cal.created_utc.empty())
     h["created_utc"] = cal.created_utc;
-  if (std::isfinite(cal.quality.predicted_rms_error_mg))
-    h["predicted_rms_error_mg"] = cal.quality.predicted_rms_error_mg;
-  if (std::isfinite(cal.quality.residual_rms_mg))
-    h["residual_rms_mg"] = cal.quality.residual_rms_mg;
-  h["orientations"] = cal.quality.orientations;
-  double weighted = 0.0, samples = 0.0;
-  for (const OrientationRecord& o : cal.orientations) {
-    if (std::isfinite(o.temp_c)) {
-      weighted += o.temp_c * static_cast<double>(o.samples);
-      samples += static_cast<double>(o.samples);
-    }
-  }
-  if (samples > 0.0)
-    h["temp_c"] = weighted / samples;
+  if (std::isfinite(cal.predicted_rms_error_mg))
+    h["predicted_rms_error_mg"] = cal.predicted_rms_error_mg;
+  if (std::isfinite(cal.residual_rms_mg))
+    h["residual_rms_mg"] = cal.residual_rms_mg;
+  h["orientations"] = cal.orientations;
+  if (cal.temp_c)
+    h["temp_c"] = *cal.temp_c;
   return h;
 }
 
@@ -360,7 +353,7 @@ ordered_json build_report_document(const ReportInputs& in) {
   }
   if (!in.history.empty()) {
     ordered_json history = ordered_json::array();
-    history.push_back(history_entry(cal, in.calibration_source + " (this one)"));
+    history.push_back(history_entry(summarize(cal), in.calibration_source + " (this one)"));
     for (std::size_t i = 0; i < in.history.size(); ++i)
       history.push_back(history_entry(
           in.history[i], i < in.history_sources.size() ? in.history_sources[i] : "history"));

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "accelcal/calibration.hpp"
+#include "accelcal/calibration_summary.hpp"
 #include "io/sample_reader.hpp"
 
 namespace accelcal::report {
@@ -22,7 +23,9 @@ struct ReportInputs {
   // The calibration's JSON as stored: sections the C++ types do not model yet pass through.
   nlohmann::json calibration_json;
   std::vector<io::SampleFile> recordings;  // sessions the calibration was solved from
-  std::vector<Calibration> history;        // earlier stored calibrations, newest first
+  // Earlier stored calibrations, newest first: from their files (accelcal report --history) or
+  // the daemon's HISTORY reply (accelctl report).
+  std::vector<CalibrationSummary> history;
   std::vector<std::string> history_sources;
 };
 

@@ -199,6 +199,74 @@ TEST(DaemonCalibration, StoredCalibrationSurvivesARestartAndCancelKeepsIt) {
   }
 }
 
+TEST(DaemonCalibration, HistoryListsTheReplacedCalibrationAndRestoreBringsItBack) {
+  TempDir dir;
+  Calibration older = sim::random_mpu6050_error(6, InputUnits::kG);
+  older.created_utc = "2026-01-01T00:00:00Z";
+  older.quality.predicted_rms_error_mg = 0.9;
+  older.quality.orientations = 7;
+  Calibration newer = sim::random_mpu6050_error(7, InputUnits::kG);
+  newer.created_utc = "2026-02-01T00:00:00Z";
+  newer.quality.predicted_rms_error_mg = 0.6;
+  {
+    io::CalibrationStore store(dir.path() / "state");
+    store.replace(older, io::QualityGate::kPassed);
+    store.replace(newer, io::QualityGate::kPassed);
+  }
+  DaemonProcess daemon(dir.path(), fast_sim_config(dir.path()));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  auto c = daemon.connect();
+  c.send_line("?HISTORY;\n");
+  auto history = wait_for<protocol::History>(c, 5s);
+  ASSERT_TRUE(history);
+  ASSERT_EQ(history->entries.size(), 1u);
+  EXPECT_EQ(history->entries[0].number, 1u);
+  EXPECT_EQ(history->entries[0].created_utc.value_or(""), older.created_utc);
+  EXPECT_DOUBLE_EQ(history->entries[0].predicted_error_mg.value_or(0.0), 0.9);
+  EXPECT_EQ(history->entries[0].orientations, 7u);
+
+  // Entry 2 does not exist: refused, nothing changes.
+  c.send_line("?RESTORE={\"number\":2};\n");
+  auto refused = wait_for<protocol::ErrorMessage>(c, 5s);
+  ASSERT_TRUE(refused);
+  EXPECT_NE(refused->message.find("no history entry 2"), std::string::npos) << refused->message;
+
+  // Restoring entry 1 puts the older one in use, and the newer one becomes entry 1.
+  c.send_line("?RESTORE={\"number\":1};\n");
+  const auto status = wait_for<protocol::Status>(c, 5s);
+  ASSERT_TRUE(status);
+  EXPECT_EQ(status->calibration_created_utc.value_or(""), older.created_utc);
+  EXPECT_DOUBLE_EQ(status->predicted_error_mg.value_or(0.0), 0.9);
+  c.send_line("?WATCH={\"enable\":true,\"raw\":true};\n");
+  const auto s = wait_for<protocol::Sample>(c, 5s);
+  ASSERT_TRUE(s);
+  const Eigen::Vector3d p((*s->raw_g)[0], (*s->raw_g)[1], (*s->raw_g)[2]);
+  const Eigen::Vector3d expected = older.apply(p);
+  for (int axis = 0; axis < 3; ++axis)
+    EXPECT_NEAR(s->acc_mps2[static_cast<std::size_t>(axis)], expected[axis], 1e-5);
+  c.send_line("?HISTORY;\n");
+  history = wait_for<protocol::History>(c, 5s);
+  ASSERT_TRUE(history);
+  // The one it replaced is entry 1; the restored one's file stays in the history as entry 2.
+  ASSERT_EQ(history->entries.size(), 2u);
+  EXPECT_EQ(history->entries[0].created_utc.value_or(""), newer.created_utc);
+  EXPECT_EQ(history->entries[1].created_utc.value_or(""), older.created_utc);
+  // What is on disk agrees (a restart keeps the restored one).
+  EXPECT_EQ(io::load_calibration(dir.path() / "state" / "calibration.json").created_utc,
+            older.created_utc);
+
+  // While a session runs its result would replace the restored one: refused with the reason.
+  c.send_line("?CALIBRATE;\n");
+  ASSERT_TRUE(wait_for<protocol::CalProgress>(
+      c, 5s, [](const auto& progress) { return progress.event == "started"; }));
+  c.send_line("?RESTORE={\"number\":1};\n");
+  refused = wait_for<protocol::ErrorMessage>(c, 5s);
+  ASSERT_TRUE(refused);
+  EXPECT_NE(refused->message.find("calibrating"), std::string::npos) << refused->message;
+  c.send_line("?CANCEL;\n");
+  EXPECT_TRUE(wait_for<protocol::CalResult>(c, 5s));
+}
+
 TEST(DaemonCalibration, CorruptedStoredFileIsMovedAsideAndTheDaemonRunsUncalibrated) {
   TempDir dir;
   std::filesystem::create_directories(dir.path() / "state");

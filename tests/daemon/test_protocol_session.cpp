@@ -401,6 +401,14 @@ TEST(DaemonAccelctl, StatusAndShowWork) {
   r = run_program({ACCELCTL_PATH, "--socket", sock, "finish"}, kCombinedOutput);
   EXPECT_EQ(r.exit_code, 1);  // no session running: refused
   EXPECT_NE(r.out.find("no calibration is running"), std::string::npos) << r.out;
+  r = run_program({ACCELCTL_PATH, "--socket", sock, "history"}, kCombinedOutput);
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("no earlier calibrations"), std::string::npos) << r.out;
+  r = run_program({ACCELCTL_PATH, "--socket", sock, "restore", "1"}, kCombinedOutput);
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("no history entry 1 (there are 0)"), std::string::npos) << r.out;
+  r = run_program({ACCELCTL_PATH, "--socket", sock, "restore", "0"}, kCombinedOutput);
+  EXPECT_EQ(r.exit_code, 2) << r.out;  // usage: numbers start at 1
   r = run_program({ACCELCTL_PATH, "--socket", sock, "record", (dir.path() / "rec.csv").string(),
                    "--count", "20"},
                   kCombinedOutput);

@@ -37,14 +37,14 @@ TEST(CalibrationStore, ReplaceKeepsTheLastFewAndRestoresThem) {
   for (std::size_t i = 0; i < h.size(); ++i) {
     EXPECT_EQ(h[i].number, i + 1);
     EXPECT_TRUE(h[i].error.empty()) << h[i].error;
-    EXPECT_EQ(h[i].predicted_rms_error_mg, 5.0 - static_cast<double>(i));
+    EXPECT_EQ(h[i].summary.predicted_rms_error_mg, 5.0 - static_cast<double>(i));
   }
 
   const Calibration restored = store.restore(2);  // the 4th
   EXPECT_EQ(restored.quality.predicted_rms_error_mg, 4.0);
   EXPECT_EQ(store.load().calibration->matrix, numbered(4).matrix);
   // The calibration it replaced (6) is now the most recent history entry: undoable.
-  EXPECT_EQ(store.history().front().predicted_rms_error_mg, 6.0);
+  EXPECT_EQ(store.history().front().summary.predicted_rms_error_mg, 6.0);
   EXPECT_EQ(store.restore(1).quality.predicted_rms_error_mg, 6.0);
   EXPECT_THROW(store.restore(0), Error);
   EXPECT_THROW(store.restore(4), Error);

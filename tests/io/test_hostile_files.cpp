@@ -252,8 +252,8 @@ TEST_F(HostileStore, PlantedHistoryNumberAtTheTopDoesNotWrapAndDeleteTheReplaced
   second.quality.predicted_rms_error_mg = 2.0;
   store.replace(second, QualityGate::kPassed);
   const auto h = store.history();
-  ASSERT_EQ(h.size(), 1u);                      // the planted name is no history entry
-  EXPECT_EQ(h[0].predicted_rms_error_mg, 1.0);  // the replaced one is kept
+  ASSERT_EQ(h.size(), 1u);                              // the planted name is no history entry
+  EXPECT_EQ(h[0].summary.predicted_rms_error_mg, 1.0);  // the replaced one is kept
 }
 
 TEST_F(HostileStore, HistoryAtItsLargestNumberIsRenumberedNotWrapped) {
@@ -272,9 +272,9 @@ TEST_F(HostileStore, HistoryAtItsLargestNumberIsRenumberedNotWrapped) {
   store.replace(b, QualityGate::kPassed);  // a joins the history after renumbering
   const auto h = store.history();
   ASSERT_EQ(h.size(), 3u);
-  EXPECT_EQ(h[0].predicted_rms_error_mg, 1.0);
-  EXPECT_EQ(h[1].predicted_rms_error_mg, 8.0);
-  EXPECT_EQ(h[2].predicted_rms_error_mg, 7.0);
+  EXPECT_EQ(h[0].summary.predicted_rms_error_mg, 1.0);
+  EXPECT_EQ(h[1].summary.predicted_rms_error_mg, 8.0);
+  EXPECT_EQ(h[2].summary.predicted_rms_error_mg, 7.0);
   EXPECT_EQ(h[0].path.filename(), "calibration-000003.json");
 }
 

@@ -180,6 +180,44 @@ TEST(Codec, EveryClassRoundTrips) {
   EXPECT_EQ(std::get<Version>(decode(encode(Version{"0.1.0"}))).proto_major, kProtocolMajor);
 }
 
+TEST(Codec, HistoryRoundTripsAndLeavesUnknownFiguresOut) {
+  History h;
+  HistoryItem good;
+  good.number = 1;
+  good.path = "/var/lib/accelcal/history/calibration-2.json";
+  good.created_utc = "2026-12-21T10:00:00Z";
+  good.predicted_error_mg = 0.72;
+  good.residual_rms_mg = 0.31;
+  good.orientations = 11;
+  good.temp_c = 31.5;
+  HistoryItem unbounded;
+  unbounded.number = 2;
+  unbounded.path = "b.json";
+  unbounded.predicted_error_mg = std::numeric_limits<double>::infinity();
+  HistoryItem broken;
+  broken.number = 3;
+  broken.path = "c.json";
+  broken.error = "c.json: unsupported version 7";
+  h.entries = {good, unbounded, broken};
+  const std::string line = encode(h);
+  EXPECT_EQ(line.find("null"), std::string::npos) << line;
+  EXPECT_EQ(line.find("inf"), std::string::npos) << line;
+  const auto back = std::get<History>(decode(line));
+  ASSERT_EQ(back.entries.size(), 3u);
+  EXPECT_EQ(back.entries[0].number, 1u);
+  EXPECT_EQ(back.entries[0].path, good.path);
+  EXPECT_EQ(*back.entries[0].created_utc, *good.created_utc);
+  EXPECT_DOUBLE_EQ(*back.entries[0].predicted_error_mg, 0.72);
+  EXPECT_DOUBLE_EQ(*back.entries[0].residual_rms_mg, 0.31);
+  EXPECT_EQ(back.entries[0].orientations, 11u);
+  EXPECT_DOUBLE_EQ(*back.entries[0].temp_c, 31.5);
+  EXPECT_FALSE(back.entries[1].predicted_error_mg.has_value());
+  EXPECT_EQ(*back.entries[2].error, *broken.error);
+  EXPECT_EQ(std::string(class_name(back)), "HISTORY");
+  EXPECT_THROW(decode(R"({"class":"HISTORY"})"), Error);
+  EXPECT_THROW(decode(R"({"class":"HISTORY","entries":[{"number":-1,"path":"x"}]})"), Error);
+}
+
 TEST(Codec, DecodeNamesWhatIsWrong) {
   try {
     decode(R"({"class":"SAMPLE","seq":1})");

@@ -75,6 +75,39 @@ TEST(Command, LevelTakesItsStepAndRoundTrips) {
   EXPECT_TRUE(parse_command(line).watch.tilt);
 }
 
+TEST(Command, HistoryAndRestoreRoundTripAndRestoreIsPrivileged) {
+  EXPECT_EQ(parse_command("?HISTORY;").kind, CommandKind::kHistory);
+  EXPECT_FALSE(is_control(CommandKind::kHistory));
+  const Command r = parse_command(R"(?RESTORE={"number":3};)");
+  EXPECT_EQ(r.kind, CommandKind::kRestore);
+  EXPECT_EQ(r.restore_number, 3u);
+  EXPECT_TRUE(is_control(CommandKind::kRestore));
+  std::string line = format_command(r);
+  EXPECT_EQ(line, "?RESTORE={\"number\":3};\n");
+  line.pop_back();
+  EXPECT_EQ(parse_command(line).restore_number, 3u);
+}
+
+TEST(Command, RestoreNeedsAWholeEntryNumberFromOne) {
+  auto message = [](const char* line) {
+    try {
+      parse_command(line);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("?RESTORE;").find("needs the entry"), std::string::npos);
+  EXPECT_NE(message(R"(?RESTORE={"number":0})").find("from 1"), std::string::npos);
+  EXPECT_NE(message(R"(?RESTORE={"number":-2})").find("from 1"), std::string::npos);
+  EXPECT_NE(message(R"(?RESTORE={"number":1.5})").find("from 1"), std::string::npos);
+  EXPECT_NE(message(R"(?RESTORE={"number":"1"})").find("from 1"), std::string::npos);
+  EXPECT_NE(message(R"(?RESTORE={"number":1e400})").find("?RESTORE"), std::string::npos);
+  EXPECT_NE(message(R"(?RESTORE={})").find("'number': missing"), std::string::npos);
+  EXPECT_NE(message(R"(?RESTORE={"numbr":1})").find("unknown"), std::string::npos);
+  EXPECT_NE(message("?HISTORY={}").find("takes no argument"), std::string::npos);
+}
+
 TEST(Command, MistakesNameTheColumn) {
   auto message = [](const char* line) {
     try {

@@ -40,7 +40,7 @@ int run_report(const ReportArgs& a) {
   for (const std::string& path : a.recordings)
     in.recordings.push_back(io::read_samples(path));
   for (const std::string& path : a.history) {
-    in.history.push_back(io::load_calibration(path));
+    in.history.push_back(summarize(io::load_calibration(path)));
     in.history_sources.push_back(path);
   }
   const nlohmann::ordered_json doc = report::build_report_document(in);

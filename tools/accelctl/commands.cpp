@@ -253,6 +253,37 @@ protocol::CalibrationInfo fetch_calibration(const Common& c) {
   return reply<protocol::CalibrationInfo>(connection, c);
 }
 
+protocol::History fetch_history(const Common& c) {
+  Connection connection = connect(c);
+  connection.send(command(CommandKind::kHistory));
+  return reply<protocol::History>(connection, c);
+}
+
+int cmd_history(const Common& c) {
+  const protocol::History history = fetch_history(c);
+  if (c.json) {
+    std::cout << protocol::encode(history);
+    return kExitOk;
+  }
+  std::cout << format_history(history);
+  return kExitOk;
+}
+
+int cmd_restore(const Common& c, std::uint64_t number) {
+  Connection connection = connect(c);
+  Command cmd = command(CommandKind::kRestore);
+  cmd.restore_number = number;
+  connection.send(cmd);
+  const protocol::Status status = reply<protocol::Status>(connection, c);
+  std::cout << fmt::format("accelctl: history entry {} restored; {}\n", number,
+                           status.predicted_error_mg ? fmt::format("predicted error {:.3f} mg",
+                                                                   *status.predicted_error_mg)
+                                                     : std::string("predicted error unbounded"));
+  std::cout << "accelctl: the calibration it replaced is now history entry 1 (accelctl restore 1 "
+               "undoes this)\n";
+  return kExitOk;
+}
+
 int cmd_show(const Common& c, const std::string& truth_file) {
   const protocol::CalibrationInfo info = fetch_calibration(c);
   if (c.json) {

@@ -24,10 +24,16 @@ struct Common {
 // Connects and asks ?CALIBRATION; (shared by show and report).
 protocol::CalibrationInfo fetch_calibration(const Common& c);
 
+// Connects and asks ?HISTORY; (shared by history and report).
+protocol::History fetch_history(const Common& c);
+
 int cmd_status(const Common& c);
 // The latest health check (from STATUS; with wait_s > 0, waits that long for the first one).
 // Exit 0 ok, 4 degraded, 5 recalibrate, 1 no check yet.
 int cmd_health(const Common& c, double wait_s);
+// The calibrations the stored one replaced; restore makes entry `number` the one in use.
+int cmd_history(const Common& c);
+int cmd_restore(const Common& c, std::uint64_t number);
 // shm: samples from the daemon's shared-memory ring (SAMPLE_RING), other objects from the socket.
 // tilt: SAMPLE carries the carrier's roll and pitch while still (JSON stream only).
 int cmd_watch(const Common& c, bool raw, bool binary, bool shm, std::uint64_t count,

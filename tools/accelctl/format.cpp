@@ -135,4 +135,27 @@ std::string format_calibration(const nlohmann::json& c) {
   return out;
 }
 
+std::string format_history(const protocol::History& h) {
+  if (h.entries.empty())
+    return "no earlier calibrations stored (each one a calibration replaces is kept here)\n";
+  const auto mg = [](const std::optional<double>& v) {
+    return v ? fmt::format("{:.3f}", *v) : std::string("unbounded");
+  };
+  std::string out = fmt::format("{:>3}  {:<20}  {:>12}  {:>11}  {:>5}  {:>6}\n", "#", "created",
+                                "predicted mg", "residual mg", "holds", "temp C");
+  for (const protocol::HistoryItem& e : h.entries) {
+    if (e.error) {
+      out += fmt::format("{:>3}  does not load: {}\n", e.number, *e.error);
+      continue;
+    }
+    out +=
+        fmt::format("{:>3}  {:<20}  {:>12}  {:>11}  {:>5}  {:>6}\n", e.number,
+                    e.created_utc.value_or("?"), mg(e.predicted_error_mg),
+                    e.residual_rms_mg ? fmt::format("{:.3f}", *e.residual_rms_mg) : "?",
+                    e.orientations, e.temp_c ? fmt::format("{:.1f}", *e.temp_c) : std::string("-"));
+  }
+  out += "restore one with: accelctl restore NUMBER\n";
+  return out;
+}
+
 }  // namespace accelcal::accelctl

@@ -16,6 +16,8 @@ std::string format_sample(const protocol::Sample& s);
 std::string format_progress(const protocol::CalProgress& p);
 // The stored calibration as a short report (matrix, bias, quality, when and from what).
 std::string format_calibration(const nlohmann::json& calibration);
+// The HISTORY reply as a table: number, created, predicted error, residual, holds, temperature.
+std::string format_history(const protocol::History& h);
 // A bar of `width` cells filled to `fraction` (0..1): "[#####.....]".
 std::string progress_bar(double fraction, int width);
 // Angle in degrees between two directions (NaN if either is zero).

@@ -79,6 +79,16 @@ int main(int argc, char** argv) {
       "--truth", truth,
       "simulator's true error (calibration JSON): print the achieved error against it");
 
+  auto* history = app.add_subcommand(
+      "history", "the calibrations the stored one replaced, most recent first (numbered)");
+  history->add_flag("--json", common.json, "print the HISTORY object");
+  std::uint64_t restore_number = 0;
+  auto* restore = app.add_subcommand(
+      "restore", "make a history entry the calibration in use (the current one becomes entry 1)");
+  restore->add_option("number", restore_number, "the entry's number in `accelctl history`")
+      ->required()
+      ->check(CLI::PositiveNumber);
+
   std::string report_output, report_document;
   auto* report = app.add_subcommand(
       "report", "write the report of the stored calibration (HTML, figures; docs/report.md)");
@@ -116,6 +126,10 @@ int main(int argc, char** argv) {
       return cmd_control(common, "CANCEL");
     if (show->parsed())
       return cmd_show(common, truth);
+    if (history->parsed())
+      return cmd_history(common);
+    if (restore->parsed())
+      return cmd_restore(common, restore_number);
     if (report->parsed())
       return cmd_report(common, report_output, report_document);
     if (record->parsed())

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <iostream>
+#include <limits>
 
 #include "accelcal/error.hpp"
 #include "commands.hpp"
@@ -29,6 +30,23 @@ int cmd_report(const Common& c, const std::string& output, const std::string& do
   in.calibration_source = info.path ? *info.path : "accelcald (" + c.socket_path + ")";
   in.calibration = io::calibration_from_json(info.calibration, in.calibration_source);
   in.calibration_json = info.calibration;
+  // The calibrations the daemon keeps in its history: the report's "Stored calibrations".
+  for (const protocol::HistoryItem& e : fetch_history(c).entries) {
+    if (e.error) {
+      std::cerr << fmt::format("accelctl: history entry {} left out of the report: {}\n", e.number,
+                               *e.error);
+      continue;
+    }
+    CalibrationSummary s;
+    s.created_utc = e.created_utc.value_or("");
+    s.predicted_rms_error_mg =
+        e.predicted_error_mg.value_or(std::numeric_limits<double>::infinity());
+    s.residual_rms_mg = e.residual_rms_mg.value_or(std::numeric_limits<double>::infinity());
+    s.orientations = static_cast<std::size_t>(e.orientations);
+    s.temp_c = e.temp_c;
+    in.history.push_back(s);
+    in.history_sources.push_back(fmt::format("history {} ({})", e.number, e.path));
+  }
   const nlohmann::ordered_json doc = report::build_report_document(in);
   if (!document.empty())
     io::write_file_atomically(document, doc.dump(1) + "\n");
