@@ -39,6 +39,13 @@ struct Command {
   std::uint64_t restore_number = 0;  // only for kRestore: HISTORY's `number`, from 1
 };
 
+// A command without arguments (the others keep their defaults).
+inline Command command_of(CommandKind kind) {
+  Command command;
+  command.kind = kind;
+  return command;
+}
+
 const char* command_name(CommandKind kind);  // "WATCH", ...
 // Whether the command changes the calibration (and so needs a privileged peer).
 bool is_control(CommandKind kind);

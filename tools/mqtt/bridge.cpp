@@ -129,7 +129,7 @@ void Bridge::on_status(const protocol::Status& status, const std::string& line) 
       push_event("sensor_back");
     // A stored calibration appeared or changed: the retained calibration follows it.
     if (status.calibration_created_utc != last_status_->calibration_created_utc)
-      daemon_->send({protocol::CommandKind::kCalibration, {}});
+      daemon_->send(protocol::command_of(protocol::CommandKind::kCalibration));
   }
   last_status_ = status;
   queue_.push_retained({topics_.status(), line, kControlQos, true, 0});
@@ -152,7 +152,7 @@ void Bridge::on_result(const protocol::CalResult& result) {
   push_event(result.accepted ? "calibration_finished"
                              : (cancelled ? "calibration_cancelled" : "calibration_rejected"),
              std::move(detail));
-  daemon_->send({protocol::CommandKind::kCalibration, {}});
+  daemon_->send(protocol::command_of(protocol::CommandKind::kCalibration));
 }
 
 void Bridge::on_daemon_error(const std::string& message) {
@@ -169,8 +169,8 @@ void Bridge::on_broker_connected() {
   // The retained state is published again on every connection: a broker restarted without
   // persistence has lost it.
   queue_.push_retained({topics_.online(), "true", kControlQos, true, 0});
-  daemon_->send({protocol::CommandKind::kStatus, {}});
-  daemon_->send({protocol::CommandKind::kCalibration, {}});
+  daemon_->send(protocol::command_of(protocol::CommandKind::kStatus));
+  daemon_->send(protocol::command_of(protocol::CommandKind::kCalibration));
   push_health();
   if (config_.homeassistant.enable)
     push_discovery();
@@ -400,7 +400,8 @@ int Bridge::run() {
     }
     if (now >= next_health_) {
       push_health();
-      daemon_->send({protocol::CommandKind::kStatus, {}});  // refreshes the retained status
+      daemon_->send(
+          protocol::command_of(protocol::CommandKind::kStatus));  // refreshes the retained status
       next_health_ = now + health_period;
     }
     drain();

@@ -36,14 +36,14 @@ void DaemonLink::connect(Clock::time_point now) {
     return;
   }
   greeted_ = false;
-  protocol::Command watch{protocol::CommandKind::kWatch, {}};
+  protocol::Command watch = protocol::command_of(protocol::CommandKind::kWatch);
   watch.watch.enable = true;
   // Samples as 56-byte records: at 1 kHz, parsing a JSON SAMPLE line each millisecond was most
   // of the bridge's CPU (docs/performance.md, mqtt). Every other object stays a JSON line.
   watch.watch.binary = true;
   send(watch);
-  send({protocol::CommandKind::kStatus, {}});
-  send({protocol::CommandKind::kCalibration, {}});
+  send(protocol::command_of(protocol::CommandKind::kStatus));
+  send(protocol::command_of(protocol::CommandKind::kCalibration));
 }
 
 void DaemonLink::lost(const std::string& why) {
