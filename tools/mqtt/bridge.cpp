@@ -232,7 +232,7 @@ void Bridge::on_command(const std::string& topic, const std::string& payload) {
     return;
   }
   spdlog::info("{}: {} -> ?{};", topic, word, protocol::command_name(*kind));
-  if (daemon_->send({*kind, {}}))
+  if (daemon_->send(protocol::command_of(*kind)))
     command_pending_ = true;
   else
     push_event("command_refused", {{"message", "accelcald is not connected"}});
