@@ -1,10 +1,22 @@
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include "accelcal/error.hpp"
 #include "protocol/command.hpp"
 
 namespace accelcal::protocol {
 namespace {
+
+// What parse_command says about `line`: its error message, or "accepted".
+std::string message(const char* line) {
+  try {
+    parse_command(line);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "accepted";
+}
 
 TEST(Command, ParsesEveryCommandWithOrWithoutSemicolon) {
   EXPECT_EQ(parse_command("?POLL;").kind, CommandKind::kPoll);
@@ -52,14 +64,6 @@ TEST(Command, LevelTakesItsStepAndRoundTrips) {
     EXPECT_EQ(back.level.step, c.level.step);
     EXPECT_EQ(back.level.raised, c.level.raised);
   }
-  const auto message = [](const char* line) {
-    try {
-      parse_command(line);
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
-    return std::string("accepted");
-  };
   EXPECT_NE(message(R"(?LEVEL={"heading":"z"})").find("?LEVEL field 'heading'"), std::string::npos);
   EXPECT_NE(message(R"(?LEVEL={"clear":1})").find("must be true or false"), std::string::npos);
   EXPECT_NE(message(R"(?LEVEL={"yaw":1})").find("unknown"), std::string::npos);
@@ -89,14 +93,6 @@ TEST(Command, HistoryAndRestoreRoundTripAndRestoreIsPrivileged) {
 }
 
 TEST(Command, RestoreNeedsAWholeEntryNumberFromOne) {
-  auto message = [](const char* line) {
-    try {
-      parse_command(line);
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
   EXPECT_NE(message("?RESTORE;").find("needs the entry"), std::string::npos);
   EXPECT_NE(message(R"(?RESTORE={"number":0})").find("from 1"), std::string::npos);
   EXPECT_NE(message(R"(?RESTORE={"number":-2})").find("from 1"), std::string::npos);
@@ -109,14 +105,6 @@ TEST(Command, RestoreNeedsAWholeEntryNumberFromOne) {
 }
 
 TEST(Command, MistakesNameTheColumn) {
-  auto message = [](const char* line) {
-    try {
-      parse_command(line);
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
   EXPECT_NE(message("STATUS;").find("column 1"), std::string::npos);
   EXPECT_NE(message("?STATS;").find("unknown command \"STATS\""), std::string::npos);
   EXPECT_NE(message("?POLL=1;").find("takes no argument"), std::string::npos);
