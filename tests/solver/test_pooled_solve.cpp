@@ -12,50 +12,16 @@
 #include "calib/pooled_solve.hpp"
 #include "sim/sensor_model.hpp"
 #include "sim_holds.hpp"
+#include "temperature_session.hpp"
 
 namespace accelcal::calib {
 namespace {
 
-constexpr double kNoiseG = 0.0035;
-constexpr std::size_t kSamples = 300;
-
-Calibration true_sensor(std::uint64_t seed) {
-  sim::Mpu6050Tolerance tolerance;
-  tolerance.temperature = true;
-  return sim::random_mpu6050_error(seed, InputUnits::kG, 2, 9.80665, tolerance);
-}
-
-std::vector<Orientation> session(const Calibration& truth, double temp_c, int poses,
-                                 std::mt19937_64& rng) {
-  sim::SensorModelOptions so;
-  so.noise_g = 0.0;
-  so.quantize = false;
-  so.saturate = false;
-  const sim::SensorModel sensor(truth, so);
-  std::normal_distribution<double> g(0.0, 1.0);
-  std::chi_squared_distribution<double> chi(static_cast<double>(kSamples) - 1.0);
-  const double n = static_cast<double>(kSamples);
-  std::vector<Orientation> out;
-  for (int i = 0; i < poses; ++i) {
-    const Eigen::Vector3d p = sensor.ideal_reading(test::random_direction(rng), temp_c);
-    Orientation o;
-    for (int a = 0; a < 3; ++a) {
-      o.mean(a) = p(a) + kNoiseG / std::sqrt(n) * g(rng);
-      o.variance(a) = kNoiseG * kNoiseG * chi(rng) / (n - 1.0);
-    }
-    o.samples = kSamples;
-    o.segments = 1;
-    o.temp_c = temp_c;
-    out.push_back(o);
-  }
-  return out;
-}
-
 TEST(PooledSolve, KeptHoldsAtAnotherTemperatureJoinAndGiveTheTemperatureModel) {
-  const Calibration truth = true_sensor(3);
+  const Calibration truth = test::temperature_sensor(3);
   std::mt19937_64 rng(3);
-  const std::vector<Orientation> kept = session(truth, 20.0, 12, rng);
-  const std::vector<Orientation> fresh = session(truth, 40.0, 12, rng);
+  const std::vector<Orientation> kept = test::temperature_session(truth, 20.0, 12, rng);
+  const std::vector<Orientation> fresh = test::temperature_session(truth, 40.0, 12, rng);
   const PooledSolve pooled = solve_pooled(fresh, kept, SolverOptions{});
   ASSERT_TRUE(pooled.result.accepted) << pooled.result.reason;
   EXPECT_EQ(pooled.kept_used, kept.size());
@@ -81,12 +47,12 @@ TEST(PooledSolve, KeptHoldsAtAnotherTemperatureJoinAndGiveTheTemperatureModel) {
 }
 
 TEST(PooledSolve, KeptHoldsOfAKnockedSensorAreDroppedWithTheReason) {
-  const Calibration before = true_sensor(5);
+  const Calibration before = test::temperature_sensor(5);
   Calibration after = before;
   after.bias += Eigen::Vector3d(0.030, -0.020, 0.025);  // the offset moved by ~40 mg
   std::mt19937_64 rng(5);
-  const std::vector<Orientation> kept = session(before, 25.0, 12, rng);
-  const std::vector<Orientation> fresh = session(after, 25.0, 12, rng);
+  const std::vector<Orientation> kept = test::temperature_session(before, 25.0, 12, rng);
+  const std::vector<Orientation> fresh = test::temperature_session(after, 25.0, 12, rng);
   const PooledSolve pooled = solve_pooled(fresh, kept, SolverOptions{});
   ASSERT_TRUE(pooled.result.accepted) << pooled.result.reason;
   std::size_t dropped = 0;
@@ -103,9 +69,9 @@ TEST(PooledSolve, KeptHoldsOfAKnockedSensorAreDroppedWithTheReason) {
 }
 
 TEST(PooledSolve, WithoutKeptHoldsItIsTheSessionsOwnSolve) {
-  const Calibration truth = true_sensor(7);
+  const Calibration truth = test::temperature_sensor(7);
   std::mt19937_64 rng(7);
-  const std::vector<Orientation> fresh = session(truth, 25.0, 9, rng);
+  const std::vector<Orientation> fresh = test::temperature_session(truth, 25.0, 9, rng);
   const PooledSolve pooled = solve_pooled(fresh, {}, SolverOptions{});
   const SolveResult alone = solve(fresh, SolverOptions{});
   EXPECT_TRUE(pooled.kept.empty());

@@ -21,46 +21,10 @@
 #include "io/calibration_json.hpp"
 #include "sim/sensor_model.hpp"
 #include "sim_holds.hpp"
+#include "temperature_session.hpp"
 
 namespace accelcal::calib {
 namespace {
-
-constexpr double kNoiseG = 0.0035;
-constexpr std::size_t kSamples = 300;
-
-Calibration true_sensor(std::uint64_t seed) {
-  sim::Mpu6050Tolerance tolerance;
-  tolerance.temperature = true;
-  return sim::random_mpu6050_error(seed, InputUnits::kG, 2, 9.80665, tolerance);
-}
-
-// `poses` random holds of the sensor at temp_c.
-std::vector<Orientation> session(const Calibration& truth, double temp_c, int poses,
-                                 std::mt19937_64& rng) {
-  sim::SensorModelOptions so;
-  so.noise_g = 0.0;
-  so.quantize = false;
-  so.saturate = false;
-  const sim::SensorModel sensor(truth, so);
-  std::normal_distribution<double> g(0.0, 1.0);
-  std::chi_squared_distribution<double> chi(static_cast<double>(kSamples) - 1.0);
-  const double n = static_cast<double>(kSamples);
-  std::vector<Orientation> out;
-  for (int i = 0; i < poses; ++i) {
-    const Eigen::Vector3d u = test::random_direction(rng);
-    const Eigen::Vector3d p = sensor.ideal_reading(u, temp_c);
-    Orientation o;
-    for (int a = 0; a < 3; ++a) {
-      o.mean(a) = p(a) + kNoiseG / std::sqrt(n) * g(rng);
-      o.variance(a) = kNoiseG * kNoiseG * chi(rng) / (n - 1.0);
-    }
-    o.samples = kSamples;
-    o.segments = 1;
-    o.temp_c = temp_c;
-    out.push_back(o);
-  }
-  return out;
-}
 
 // The ideal least-squares fit of the same 15 parameters (no priors, no robust loss), by
 // Gauss-Newton with a numerical Jacobian: independent of the solver's code path.
@@ -124,10 +88,10 @@ TEST(Temperature, TwoSessionsAt20And40CarryTheCalibrationFrom10To60C) {
   int covered = 0, predictions = 0;
   const int sensors = 20;
   for (int seed = 1; seed <= sensors; ++seed) {
-    const Calibration truth = true_sensor(static_cast<std::uint64_t>(seed));
+    const Calibration truth = test::temperature_sensor(static_cast<std::uint64_t>(seed));
     std::mt19937_64 rng(static_cast<std::uint64_t>(1000 + seed));
-    const std::vector<Orientation> cold = session(truth, 20.0, 12, rng);
-    const std::vector<Orientation> warm = session(truth, 40.0, 12, rng);
+    const std::vector<Orientation> cold = test::temperature_session(truth, 20.0, 12, rng);
+    const std::vector<Orientation> warm = test::temperature_session(truth, 40.0, 12, rng);
     std::vector<Orientation> both = cold;
     both.insert(both.end(), warm.begin(), warm.end());
 
@@ -184,9 +148,9 @@ TEST(Temperature, OneSessionPredictsItsErrorHonestlyAwayFromItsTemperature) {
   const int sensors = 40;
   double sum_pred45 = 0.0, sum_ach45 = 0.0, sum_pred20 = 0.0;
   for (int seed = 1; seed <= sensors; ++seed) {
-    const Calibration truth = true_sensor(static_cast<std::uint64_t>(100 + seed));
+    const Calibration truth = test::temperature_sensor(static_cast<std::uint64_t>(100 + seed));
     std::mt19937_64 rng(static_cast<std::uint64_t>(2000 + seed));
-    const SolveResult r = solve(session(truth, 20.0, 12, rng));
+    const SolveResult r = solve(test::temperature_session(truth, 20.0, 12, rng));
     ASSERT_TRUE(r.accepted) << r.reason;
     const Calibration& cal = r.calibration;
     ASSERT_TRUE(cal.temperature);
@@ -247,10 +211,10 @@ TEST(Temperature, ErrorWeightAndItsQuadraticMatchTheSphereAverage) {
 // temperature, the same predicted error curve, and stored_uncertainty rebuilds each hold's
 // residual at its own temperature.
 TEST(Temperature, TheCalibrationFileRoundTripKeepsTheModel) {
-  const Calibration truth = true_sensor(3);
+  const Calibration truth = test::temperature_sensor(3);
   std::mt19937_64 rng(3);
-  std::vector<Orientation> holds = session(truth, 18.0, 10, rng);
-  const auto warm = session(truth, 41.0, 10, rng);
+  std::vector<Orientation> holds = test::temperature_session(truth, 18.0, 10, rng);
+  const auto warm = test::temperature_session(truth, 41.0, 10, rng);
   holds.insert(holds.end(), warm.begin(), warm.end());
   SolveResult r = solve(holds);
   ASSERT_TRUE(r.accepted) << r.reason;
@@ -277,9 +241,9 @@ TEST(Temperature, TheCalibrationFileRoundTripKeepsTheModel) {
 // What does not get temperature terms: holds without a temperature (the file stays version 1),
 // the temperature-blind option, and plain least squares over too small a span (with a note).
 TEST(Temperature, NoTermsWithoutTemperaturesOrWhenTheDataCannotCarryThem) {
-  const Calibration truth = true_sensor(5);
+  const Calibration truth = test::temperature_sensor(5);
   std::mt19937_64 rng(5);
-  std::vector<Orientation> holds = session(truth, 22.0, 16, rng);
+  std::vector<Orientation> holds = test::temperature_session(truth, 22.0, 16, rng);
   const SolveResult with = solve(holds);
   EXPECT_TRUE(with.calibration.temperature);
   EXPECT_TRUE(with.temperature_note.empty());
