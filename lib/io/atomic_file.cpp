@@ -10,6 +10,7 @@
 
 #include "accelcal/error.hpp"
 #include "accelcal/unique_fd.hpp"
+#include "io/utc_time.hpp"
 
 namespace accelcal::io {
 
@@ -77,6 +78,21 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view c
     throw SystemError(target, "cannot rename " + temp + " over it", errno);
   guard.release();
   sync_directory(dir);
+}
+
+std::filesystem::path move_aside_as_bad(const std::filesystem::path& file, std::string_view what) {
+  std::error_code ec;
+  std::filesystem::path aside = file;
+  aside += ".bad-" + utc_compact_timestamp();
+  for (int n = 1; std::filesystem::exists(aside, ec); ++n) {
+    aside = file;
+    aside += ".bad-" + utc_compact_timestamp() + "-" + std::to_string(n);
+  }
+  if (std::rename(file.c_str(), aside.c_str()) != 0)
+    throw SystemError(file.string(), "cannot move the corrupt " + std::string(what) + " aside",
+                      errno);
+  sync_directory(file.parent_path());
+  return aside;
 }
 
 }  // namespace accelcal::io

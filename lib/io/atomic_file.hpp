@@ -18,4 +18,9 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view c
 // fsync()s a directory, so a rename or link inside it survives a crash.
 void sync_directory(const std::filesystem::path& directory);
 
+// Renames a corrupt `file` to `<file>.bad-<UTC time>` (`-N` added if that exists) in its own
+// directory and fsyncs the directory: kept for a post-mortem, out of the way of the next load.
+// Returns the new path; throws accelcal::SystemError ("cannot move the corrupt <what> aside").
+std::filesystem::path move_aside_as_bad(const std::filesystem::path& file, std::string_view what);
+
 }  // namespace accelcal::io

@@ -110,15 +110,7 @@ StoreLoadResult CalibrationStore::load() {
     // Also a directory, a device, a FIFO or a file beyond the size limit (refused by type and
     // size before reading).
     // Keep the bad file for a post-mortem, out of the way of the next load.
-    fs::path aside = current;
-    aside += ".bad-" + utc_compact_timestamp();
-    for (int n = 1; fs::exists(aside, ec); ++n) {
-      aside = current;
-      aside += ".bad-" + utc_compact_timestamp() + "-" + std::to_string(n);
-    }
-    if (::rename(current.c_str(), aside.c_str()) != 0)
-      throw SystemError(current.string(), "cannot move the corrupt calibration aside", errno);
-    sync_directory(directory_);
+    const fs::path aside = move_aside_as_bad(current, "calibration");
     result.error = std::string(e.what()) + " (moved aside to " + aside.string() + ")";
     result.moved_aside_to = aside;
     return result;

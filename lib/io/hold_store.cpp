@@ -130,15 +130,7 @@ HoldLoadResult HoldStore::load() const {
     result.error = std::string(e.what()) + " (left in place)";
     return result;
   } catch (const FormatError& e) {
-    fs::path aside = file;
-    aside += ".bad-" + utc_compact_timestamp();
-    for (int n = 1; fs::exists(aside, ec); ++n) {
-      aside = file;
-      aside += ".bad-" + utc_compact_timestamp() + "-" + std::to_string(n);
-    }
-    if (std::rename(file.c_str(), aside.c_str()) != 0)
-      throw SystemError(file.string(), "cannot move the corrupt kept holds aside", errno);
-    sync_directory(directory_);
+    const fs::path aside = move_aside_as_bad(file, "kept holds");
     result.error = std::string(e.what()) + " (moved aside to " + aside.string() + ")";
     result.moved_aside_to = aside;
     return result;
