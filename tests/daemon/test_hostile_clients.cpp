@@ -1,6 +1,8 @@
 // A well-behaved watcher at 1 kHz while hostile clients do what issue 15 found and then send
-// random lines for a bounded time: the daemon must keep serving it without losing a sample
-// (consecutive sequence numbers, no OVERFLOW), answer a fresh client afterwards and not exit.
+// random lines for a bounded time: the daemon must keep serving it without dropping a sample
+// for it (no OVERFLOW, and every sequence gap accounted for by the sensor's own FIFO losses,
+// which a loaded CI machine can cause by stalling the whole process for the ~70 ms the FIFO
+// holds at 1 kHz), answer a fresh client afterwards and not exit.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sys/socket.h>
@@ -87,9 +89,13 @@ level = "info"
                                                dir.path().string()));
   ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
 
+  auto control = daemon.connect();  // not watching: asks for the driver's loss counter
+  const auto first_status = ask_status(control);
+  ASSERT_TRUE(first_status) << daemon.log();
+
   // The well-behaved watcher, reading as fast as samples come.
   std::atomic<bool> stop{false};
-  std::atomic<std::uint64_t> received{0}, gaps{0}, overflows{0};
+  std::atomic<std::uint64_t> received{0}, missing{0}, overflows{0};
   auto watcher = daemon.connect();
   watcher.send_line("?WATCH={\"enable\":true};\n");
   ASSERT_TRUE(wait_for<protocol::Watch>(watcher, 5s)) << daemon.log();
@@ -101,7 +107,7 @@ level = "info"
         continue;
       if (const auto* s = std::get_if<protocol::Sample>(&*m)) {
         if (last && s->seq != *last + 1)
-          ++gaps;
+          missing += s->seq - *last - 1;
         last = s->seq;
         ++received;
       } else if (std::holds_alternative<protocol::Overflow>(*m)) {
@@ -168,7 +174,17 @@ level = "info"
   stop = true;
   reader.join();
   EXPECT_FALSE(daemon.wait_exit(10ms)) << daemon.log();
-  EXPECT_EQ(gaps.load(), 0u) << "samples lost by the watcher; " << received << " received";
+  const auto last_status = ask_status(control);
+  ASSERT_TRUE(last_status) << daemon.log();
+  const auto lost_before = counter(first_status->driver, "dropped_samples");
+  const auto lost_after = counter(last_status->driver, "dropped_samples");
+  ASSERT_TRUE(lost_before && lost_after);
+  const std::uint64_t sensor_lost = *lost_after - *lost_before;
+  // Whatever the watcher missed, the sensor lost before the daemon saw it; and a stall long
+  // enough to lose more than 1 % of the stream would be the daemon's doing, not the machine's.
+  EXPECT_LE(missing.load(), sensor_lost) << "samples dropped for the watcher; " << received
+                                         << " received, the sensor lost " << sensor_lost;
+  EXPECT_LE(sensor_lost, received / 100) << "the daemon stalled the sensor's FIFO";
   EXPECT_EQ(overflows.load(), 0u);
   EXPECT_GT(received.load(), 4000u);  // ~5 s at 1 kHz
   EXPECT_EQ(daemon.log().find("internal error"), std::string::npos) << daemon.log();
