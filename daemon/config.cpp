@@ -12,6 +12,7 @@
 #include "accelcal/gravity.hpp"
 #include "daemon/peer_access.hpp"
 #include "io/calibration_file.hpp"
+#include "io/gyro_calibration_json.hpp"
 #include "io/input_limits.hpp"
 #include "io/whole_file.hpp"
 #include "sensor/mpu6050.hpp"
@@ -181,6 +182,7 @@ void read_sim(const Config& c, const toml::table* t, SimConfig& s) {
   r.read("truth", s.truth);
   r.read("seed", s.seed);
   r.read_range("noise_g", s.noise_g, 0.0, 1.0);
+  r.read_range("gyro_noise_dps", s.gyro_noise_dps, 0.0, 10.0);
   r.read_choice("operator", s.operator_mode, {"guided", "faces", "random", "still"});
   r.read_range("poses", s.poses, 1, 1000);
   r.read_range("hold_s", s.hold_s, 0.1, 3600.0);
@@ -396,6 +398,10 @@ Config parse_config(std::string_view text, const std::string& source,
     bool in_g = false;
     try {
       in_g = io::load_calibration(config.sim.truth).input_units == InputUnits::kG;
+      if (const auto gyro = io::load_gyro_calibration(config.sim.truth);
+          gyro && gyro->input_units != GyroUnits::kDegPerS &&
+          gyro->input_units != GyroUnits::kRadPerS)
+        throw Error("gyro", "input_units must be \"deg/s\" or \"rad/s\"");
     } catch (const Error& e) {
       throw Error(at, std::string("[sim] truth: ") + e.what());
     }

@@ -41,6 +41,7 @@ struct SimConfig {
   std::string truth;  // calibration JSON of the true error; empty: random MPU6050-like error
   std::uint64_t seed = 1;
   double noise_g = 0.0035;
+  double gyro_noise_dps = 0.005;  // gyro rate noise density, deg/s/sqrt(Hz) (MPU6050 datasheet)
   // What the simulated operator does: "guided" (follows the daemon's next-best orientation),
   // "faces" (the six faces), "random" (random poses), "still" (lies flat, never moves).
   std::string operator_mode = "guided";

@@ -11,8 +11,10 @@
 #include "accelcal/error.hpp"
 #include "accelcal/gravity.hpp"
 #include "io/calibration_file.hpp"
+#include "io/gyro_calibration_json.hpp"
 #include "sensor/clock.hpp"
 #include "sensor/sim_physics.hpp"
+#include "sim/gyro_model.hpp"
 #include "sim/random.hpp"
 #include "sim/sensor_model.hpp"
 
@@ -75,7 +77,30 @@ sim::TemperatureProfile temperature_for(const SimConfig& c) {
   return p;
 }
 
+// The gyro's truth in deg/s input units (what the chip's model works in): a truth file may give
+// it in rad/s as well; omega = M (r_rad - b_rad) = (M pi/180) (r_dps - b_rad 180/pi).
+GyroCalibration gyro_truth_in_dps(GyroCalibration g, const std::string& source) {
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  if (g.input_units == GyroUnits::kRadPerS) {
+    g.matrix *= kDeg;
+    g.bias /= kDeg;
+    g.input_units = GyroUnits::kDegPerS;
+  }
+  if (g.input_units != GyroUnits::kDegPerS)
+    throw Error(source,
+                "[sim] truth: the gyro object's input_units must be \"deg/s\" or \"rad/s\"");
+  return g;
+}
+
 }  // namespace
+
+GyroCalibration sim_gyro_truth(const SimConfig& config) {
+  if (!config.truth.empty()) {
+    if (auto g = io::load_gyro_calibration(config.truth))
+      return gyro_truth_in_dps(std::move(*g), config.truth);
+  }
+  return sim::random_mpu6050_gyro_error(config.seed);
+}
 
 SimulatedSensor::SimulatedSensor(const SimConfig& config)
     : config_(config), start_mono_ns_(sensor::monotonic_now_ns()) {
@@ -90,6 +115,7 @@ SimulatedSensor::SimulatedSensor(const SimConfig& config)
     if (truth_.input_units != InputUnits::kG)
       throw Error(config.truth, "[sim] truth must be a calibration in input units \"g\"");
   }
+  gyro_truth_ = sim_gyro_truth(config);
   // Before any session the sensor lies flat and still (or the carrier moves: [sim] idle).
   operator_ = std::make_shared<sim::Operator>(idle_script(config));
   sim::SensorModel model(truth_, {.noise_g = config.noise_g, .quantize = false, .saturate = false});
@@ -106,8 +132,13 @@ SimulatedSensor::SimulatedSensor(const SimConfig& config)
                                                              .noise_seed = config.seed,
                                                              .temperature = temperature_for(config),
                                                              .temperature_t0_ns = start_mono_ns_,
-                                                             .mount = mount_for(config)}),
+                                                             .mount = mount_for(config),
+                                                             .gyro = gyro_model()}),
                                         sensor::SimChipOptions{.bus_name = "sim"});
+}
+
+sim::GyroModel SimulatedSensor::gyro_model() const {
+  return sim::GyroModel(gyro_truth_, config_.gyro_noise_dps);
 }
 
 std::int64_t SimulatedSensor::now_ns() const {
@@ -157,7 +188,8 @@ void SimulatedSensor::start_operator(sim::OperatorScript script) {
                                           .noise_seed = config_.seed + sessions_,
                                           .temperature = temperature_for(config_),
                                           .temperature_t0_ns = start_mono_ns_,
-                                          .mount = mount_for(config_)}));
+                                          .mount = mount_for(config_),
+                                          .gyro = gyro_model()}));
 }
 
 void SimulatedSensor::session_started() {

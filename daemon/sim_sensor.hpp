@@ -1,6 +1,7 @@
 // The simulated sensor of `[sensor] kind = "sim"`: lib/sensor's register-level SimChip, driven by
 // lib/sim's operator and sensor model (true error from `[sim] truth`, or a random MPU6050-like
-// one from `[sim] seed`), read by the real Mpu6050 driver like a chip on /dev/i2c-N. The daemon
+// one from `[sim] seed`; the gyro's from the truth file's `gyro` object or the seed), read by the
+// real Mpu6050 driver like a chip on /dev/i2c-N. The daemon
 // never sees the truth; the demo and the tests compare against it from the file.
 //
 // Its clock is CLOCK_MONOTONIC, sped up by `[sim] time_scale` (tests): chip time
@@ -13,11 +14,18 @@
 #include <string>
 
 #include "accelcal/calibration.hpp"
+#include "accelcal/gyro_calibration.hpp"
 #include "daemon/config.hpp"
 #include "sensor/sim_chip.hpp"
+#include "sim/gyro_model.hpp"
 #include "sim/operator.hpp"
 
 namespace accelcal::daemon {
+
+// The simulated gyro's true error: the `gyro` object of `[sim] truth` (deg/s or rad/s input
+// units), else a random MPU6050-like one from `[sim] seed`. Throws accelcal::Error naming the
+// file for a gyro object that cannot be used.
+GyroCalibration sim_gyro_truth(const SimConfig& config);
 
 class SimulatedSensor {
  public:
@@ -37,10 +45,12 @@ class SimulatedSensor {
   void tick();
 
   const Calibration& truth() const { return truth_; }
+  const GyroCalibration& gyro_truth() const { return gyro_truth_; }  // deg/s input units
   std::string describe() const;  // for the log: operator mode, truth source, time scale
 
  private:
   void start_operator(sim::OperatorScript script);
+  sim::GyroModel gyro_model() const;
   // The guided operator turns to a direction of its own (drawn from the seed), when no useful
   // guidance comes; `t` is operator time.
   void request_own_direction(double t, const char* why);
@@ -48,6 +58,7 @@ class SimulatedSensor {
 
   SimConfig config_;
   Calibration truth_;
+  GyroCalibration gyro_truth_;
   std::string truth_source_;
   std::int64_t start_mono_ns_ = 0;
   std::shared_ptr<sim::Operator> operator_;

@@ -14,6 +14,7 @@
 #include <optional>
 
 #include "sensor/sim_chip.hpp"
+#include "sim/gyro_model.hpp"
 #include "sim/operator.hpp"
 #include "sim/sensor_model.hpp"
 #include "sim/temperature_profile.hpp"
@@ -30,12 +31,15 @@ struct SimPhysicsOptions {
   // The chip's mounting in what the operator turns (a carrier): sensor <- carrier. The
   // operator's poses and forces are the carrier's; the chip reads them turned by this.
   Eigen::Matrix3d mount = Eigen::Matrix3d::Identity();
+  // The gyro's true error and noise; unset: a perfect gyro (the true rate, no noise).
+  std::optional<sim::GyroModel> gyro = std::nullopt;
 };
 
 // `model` must work in g with quantisation and saturation off (the chip does both for its
 // range); throws accelcal::Error otherwise. The operator is shared so the caller can steer a
 // closed-loop script (Operator::request_pose) while the chip samples it. Gyro output is the
-// rotation of the operator's nominal pose (finite difference), in deg/s.
+// operator's angular rate (Operator::angular_rate_rad_s) through options.gyro, in deg/s; its
+// noise is scaled by the time since the previous sample (the chip calls once per sample).
 PhysicsSource sim_physics(std::shared_ptr<sim::Operator> op, sim::SensorModel model,
                           SimPhysicsOptions options = {});
 

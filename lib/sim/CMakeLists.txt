@@ -2,6 +2,7 @@
 # true error and noise, and a sampled accelerometer stream. Knows nothing of registers or buses
 # (the register-level chip, accelcal::sensor_sim in lib/sensor, builds on this).
 add_library(accelcal_sim STATIC
+  gyro_model.cpp
   operator.cpp
   random.cpp
   script.cpp

@@ -30,6 +30,21 @@ Eigen::Vector3d slerp(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double
   return Eigen::Quaterniond::Identity().slerp(s, q) * a;
 }
 
+// d/du minimum_jerk(u) on [0, 1].
+double minimum_jerk_rate(double u) {
+  if (u <= 0.0 || u >= 1.0)
+    return 0.0;
+  const double v = u * (1.0 - u);
+  return 30.0 * v * v;
+}
+
+// The rotation vector (axis times angle) slerp(a, b, s) turns through as s goes 0 -> 1: the
+// same axis slerp uses, also for opposite directions.
+Eigen::Vector3d slerp_rotation(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::AngleAxisd aa(Eigen::Quaterniond::FromTwoVectors(a, b));
+  return aa.angle() * aa.axis();
+}
+
 Eigen::Vector3d perpendicular_unit(const Eigen::Vector3d& v, Random& rng) {
   Eigen::Vector3d p = v.cross(rng.unit_vector());
   while (p.norm() < 1e-6)
@@ -174,6 +189,35 @@ Eigen::Vector3d Operator::nominal_up(double t_s) const {
   const HoldTruth& next = holds_[k + 1];
   const double u = (t_s - h.end_t_s) / (next.start_t_s - h.end_t_s);
   return slerp(h.up_after_jolt, next.up_sensor, minimum_jerk(u));
+}
+
+Eigen::Vector3d Operator::angular_rate_rad_s(double t_s) const {
+  // The sensor frame's rotation from the world is W(t) N(t): N carries the nominal up vector
+  // (a slerp about a fixed axis, rate nominal_rate), W is the wobble. up = W N up_world, and
+  // d(up)/dt = -omega x up gives omega = -(wobble_rate + W nominal_rate).
+  const std::size_t k = hold_at_or_before(t_s);
+  const HoldTruth& h = holds_[k];
+  const MotionOptions& m = script_.motion;
+  Eigen::Vector3d nominal_rate = Eigen::Vector3d::Zero();
+  if (t_s <= h.end_t_s) {
+    if (h.jolt_t_s && t_s > *h.jolt_t_s && t_s < *h.jolt_t_s + m.jolt_duration_s) {
+      const double u = (t_s - *h.jolt_t_s) / m.jolt_duration_s;
+      nominal_rate =
+          slerp_rotation(h.up_sensor, h.up_after_jolt) * minimum_jerk_rate(u) / m.jolt_duration_s;
+    }
+  } else if (k + 1 < holds_.size()) {
+    const HoldTruth& next = holds_[k + 1];
+    const double turn_s = next.start_t_s - h.end_t_s;
+    const double u = (t_s - h.end_t_s) / turn_s;
+    nominal_rate = slerp_rotation(h.up_after_jolt, next.up_sensor) * minimum_jerk_rate(u) / turn_s;
+  }
+  const double peak = m.wobble_deg * kDeg;
+  if (peak == 0.0)
+    return -nominal_rate;
+  const double phase = 2.0 * kPi * wobble_freq_hz_ * t_s + wobble_phase_;
+  const Eigen::Vector3d wobble_rate =
+      peak * 2.0 * kPi * wobble_freq_hz_ * std::cos(phase) * wobble_axis_;
+  return -(wobble_rate + Eigen::AngleAxisd(peak * std::sin(phase), wobble_axis_) * nominal_rate);
 }
 
 Eigen::Vector3d Operator::specific_force_g(double t_s) const {

@@ -41,6 +41,11 @@ class Operator {
   Eigen::Vector3d specific_force_g(double t_s) const;
   // The direction the operator means to hold at t (no tremor, no turn acceleration).
   Eigen::Vector3d nominal_up(double t_s) const;
+  // The sensor's angular rate at t in the sensor frame (rad/s), what a perfect gyro reads: the
+  // turns' and jolts' rotation (about the axis that carries one direction onto the next) and
+  // the wobble. Integrated, it carries specific_force_g's gravity direction exactly:
+  // d(up)/dt = -omega x up.
+  Eigen::Vector3d angular_rate_rad_s(double t_s) const;
   double temperature_c(double t_s) const;
   // Open loop: past the end of the last hold. Closed loop: past max_duration_s.
   bool finished(double t_s) const;

@@ -15,7 +15,9 @@
 #include "common/temp_dir.hpp"
 #include "daemon/config.hpp"
 #include "daemon/gpio_link.hpp"
+#include "daemon/sim_sensor.hpp"
 #include "sensor/mpu6050.hpp"
+#include "sim/gyro_model.hpp"
 
 namespace accelcal::daemon {
 namespace {
@@ -53,7 +55,8 @@ TEST(LoadConfig, EveryKeyIsReadIntoItsField) {
        "[sim]\ntruth = \"" +
            (dir / "truth.json").string() +
            "\"\nseed = 77\n"
-           "noise_g = 0.01\noperator = \"random\"\nposes = 12\nhold_s = 2.5\nturn_s = 0.5\n"
+           "noise_g = 0.01\ngyro_noise_dps = 0.02\noperator = \"random\"\nposes = 12\nhold_s = "
+           "2.5\nturn_s = 0.5\n"
            "hand_held = true\ntime_scale = 20\ntemperature_coefficients = \"datasheet\"\n"
            "temperature_profile = \"ramp\"\ntemp_start_c = 10\ntemp_end_c = 40\n"
            "temp_tau_s = 100\ntemp_ramp_s = 200\n"
@@ -78,6 +81,7 @@ TEST(LoadConfig, EveryKeyIsReadIntoItsField) {
   EXPECT_FALSE(c.sensor.fifo);
   EXPECT_EQ(c.sensor.poll_hz, 50.0);
   EXPECT_EQ(c.sim.truth, (dir / "truth.json").string());
+  EXPECT_EQ(c.sim.gyro_noise_dps, 0.02);
   EXPECT_EQ(c.sim.seed, 77u);
   EXPECT_EQ(c.sim.noise_g, 0.01);
   EXPECT_EQ(c.sim.operator_mode, "random");
@@ -303,9 +307,42 @@ TEST(LoadConfig, MissingSimTruthFileIsRefusedAtItsPosition) {
   spit(path, "[sensor]\nkind = \"sim\"\n[sim]\ntruth = \"" + (dir / "mps2.json").string() + "\"\n");
   EXPECT_TRUE(contains(error_of(path.string()), "must be a calibration in input units \"g\""))
       << error_of(path.string());
+  // The gyro's truth in that file must be in rate units the chip's model can take.
+  std::string with_gyro = calibration_text("g");
+  with_gyro.pop_back();
+  spit(dir / "gyro.json", with_gyro + R"(,"gyro":{"input_units":"counts","matrix":[[1,0,0],)"
+                                      R"([0,1,0],[0,0,1]],"bias":[0,0,0]}})");
+  spit(path, "[sensor]\nkind = \"sim\"\n[sim]\ntruth = \"" + (dir / "gyro.json").string() + "\"\n");
+  EXPECT_TRUE(contains(error_of(path.string()), path.string() + ":4:9: [sim] truth: "))
+      << error_of(path.string());
+  EXPECT_TRUE(contains(error_of(path.string()), "input_units must be \"deg/s\" or \"rad/s\""))
+      << error_of(path.string());
   // The real sensor never loads it.
   spit(path, "[sim]\ntruth = \"" + (dir / "absent.json").string() + "\"\n");
   EXPECT_EQ(error_of(path.string()), "no error");
+}
+
+TEST(SimGyroTruth, FromTheTruthFilesGyroObjectInDegOrRadPerSecondElseFromTheSeed) {
+  TempDir dir;
+  SimConfig sim;
+  sim.seed = 5;
+  const GyroCalibration drawn = sim_gyro_truth(sim);
+  EXPECT_EQ(drawn.input_units, GyroUnits::kDegPerS);
+  EXPECT_TRUE(drawn.matrix.isApprox(sim::random_mpu6050_gyro_error(5).matrix));
+  // A truth file without a gyro object: still the seed's.
+  spit(dir / "plain.json", calibration_text("g"));
+  sim.truth = (dir / "plain.json").string();
+  EXPECT_TRUE(sim_gyro_truth(sim).bias.isApprox(drawn.bias));
+  // In rad/s: omega = M (r_rad - b_rad) = (M pi/180) (r_dps - b_rad 180/pi).
+  std::string text = calibration_text("g");
+  text.pop_back();
+  spit(dir / "rad.json", text + R"(,"gyro":{"input_units":"rad/s","matrix":[[1.02,0,0],)"
+                                R"([0,1,0],[0,0,1]],"bias":[0.1,0,0]}})");
+  sim.truth = (dir / "rad.json").string();
+  const GyroCalibration g = sim_gyro_truth(sim);
+  EXPECT_EQ(g.input_units, GyroUnits::kDegPerS);
+  EXPECT_NEAR(g.matrix(0, 0), 1.02 * M_PI / 180.0, 1e-12);
+  EXPECT_NEAR(g.bias.x(), 0.1 * 180.0 / M_PI, 1e-9);
 }
 
 TEST(LoadConfig, ConfigThatIsNotARegularFileIsRefusedByType) {

@@ -8,7 +8,9 @@ add_executable(accelcal_sensor_tests
   test_mpu6050_fifo.cpp
   test_mpu6050_probe.cpp
   test_sim_chip.cpp
+  test_sim_gyro.cpp
   test_sim_physics.cpp)
-target_link_libraries(accelcal_sensor_tests PRIVATE accelcal::sensor_sim GTest::gtest_main
+target_link_libraries(accelcal_sensor_tests PRIVATE accelcal::sensor_sim accelcal::calib
+                      GTest::gtest_main
                       fmt::fmt accelcal_warnings)
 gtest_discover_tests(accelcal_sensor_tests PROPERTIES LABELS unit)
