@@ -246,6 +246,23 @@ void read_calibration(const Config& c, const toml::table* t, CalibrationConfig& 
   r.finish();
 }
 
+void read_health(const Config& c, const toml::table* t, HealthConfig& s) {
+  TableReader r(c, t, "health");
+  r.read("enabled", s.enabled);
+  r.read_range("window_s", s.window_s, 1.0, 3600.0);
+  r.read_range("degraded_sigmas", s.degraded_sigmas, 1.0, 100.0);
+  r.read_range("recalibrate_sigmas", s.recalibrate_sigmas, 1.0, 100.0);
+  if (s.recalibrate_sigmas < s.degraded_sigmas) {
+    const toml::node* n = t->get("recalibrate_sigmas");
+    r.fail(n != nullptr ? *n : *t->get("degraded_sigmas"), "recalibrate_sigmas",
+           fmt::format("{} is below degraded_sigmas ({}): recalibrate must be the stronger verdict",
+                       s.recalibrate_sigmas, s.degraded_sigmas));
+  }
+  r.read_range("recalibrate_windows", s.recalibrate_windows, 1, 1000);
+  r.read_range("max_predicted_error_mg", s.max_predicted_error_mg, 0.01, 1000.0);
+  r.finish();
+}
+
 void read_socket(const Config& c, const toml::table* t, SocketConfig& s) {
   TableReader r(c, t, "socket");
   r.read("path", s.path);
@@ -376,7 +393,8 @@ Config parse_config(std::string_view text, const std::string& source,
   for (const auto& assignment : overrides)
     apply_override(root, assignment);
 
-  const std::set<std::string> sections{"sensor", "sim", "calibration", "socket", "logging", "gpio"};
+  const std::set<std::string> sections{"sensor", "sim",     "calibration", "health",
+                                       "socket", "logging", "gpio"};
   for (const auto& [key, value] : root) {
     if (sections.count(std::string(key.str())) == 0)
       throw Error(where(config, key.source().begin.line ? key.source() : value.source()),
@@ -385,6 +403,7 @@ Config parse_config(std::string_view text, const std::string& source,
   read_sensor(config, subtable(config, root, "sensor"), config.sensor);
   read_sim(config, subtable(config, root, "sim"), config.sim);
   read_calibration(config, subtable(config, root, "calibration"), config.calibration);
+  read_health(config, subtable(config, root, "health"), config.health);
   read_socket(config, subtable(config, root, "socket"), config.socket);
   read_logging(config, subtable(config, root, "logging"), config.logging);
   if (subtable(config, root, "gpio") != nullptr) {

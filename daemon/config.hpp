@@ -96,6 +96,17 @@ struct CalibrationConfig {
   double level_timeout_s = 30.0;
 };
 
+// [health]: the in-service check outside sessions (docs/detector.md#in-service-health); the
+// meaning of each figure is calib::HealthOptions'.
+struct HealthConfig {
+  bool enabled = true;
+  double window_s = 10.0;                // still time averaged into one check
+  double degraded_sigmas = 3.0;          // beyond this many expected spreads: degraded
+  double recalibrate_sigmas = 6.0;       // beyond this many ...
+  int recalibrate_windows = 3;           // ... in this many checks in a row: recalibrate
+  double max_predicted_error_mg = 10.0;  // a prediction above it at this temperature: degraded
+};
+
 struct SocketConfig {
   std::string path = "/run/accelcald/accelcald.sock";
   unsigned mode = 0660;
@@ -116,6 +127,7 @@ struct Config {
   SensorConfig sensor;
   SimConfig sim;
   CalibrationConfig calibration;
+  HealthConfig health;
   SocketConfig socket;
   LoggingConfig logging;
   // The [gpio] table as parsed (with its source positions), for daemon/gpio to read; null

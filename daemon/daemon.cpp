@@ -24,12 +24,23 @@ namespace {
 // Nominal g -> m/s^2 when there is no calibration: the reading scaled, "calibrated": false.
 constexpr double kNominalScale = kStandardGravity;
 
+calib::HealthOptions health_options(const HealthConfig& c) {
+  calib::HealthOptions o;
+  o.window_s = c.window_s;
+  o.degraded_sigmas = c.degraded_sigmas;
+  o.recalibrate_sigmas = c.recalibrate_sigmas;
+  o.recalibrate_windows = c.recalibrate_windows;
+  o.max_predicted_error_mg = c.max_predicted_error_mg;
+  return o;
+}
+
 }  // namespace
 
 Daemon::Daemon(Config config, DaemonOptions options)
     : config_(std::move(config)),
       options_(std::move(options)),
-      signals_({SIGTERM, SIGINT, SIGHUP}) {
+      signals_({SIGTERM, SIGINT, SIGHUP}),
+      health_(health_options(config_.health)) {
   ::signal(SIGPIPE, SIG_IGN);
   loop_.add_fd(
       signals_.fd(), EPOLLIN, [this](std::uint32_t) { on_signal(); }, "signals");
@@ -171,6 +182,8 @@ void Daemon::reload() {
     config_ = std::move(next);
     config_.sensor = sensor;  // the running sensor stays as it was started
     config_.sim = sim;
+    health_ = calib::HealthMonitor(health_options(config_.health));  // set_calibration follows
+    health_report_.reset();
     load_stored_calibration();
     if (moved)
       load_kept_holds();
@@ -322,7 +335,7 @@ protocol::Message Daemon::restore(std::uint64_t number, const std::string& sourc
 void Daemon::on_sample(const sensor::RawSample& raw, std::int64_t t_mono_ns) {
   const Sample s = sensor::to_sample(raw);  // nominal g
   session_->push(s);
-  if (session_->state() == SessionState::kStreaming) {
+  if (config_.health.enabled && session_->state() == SessionState::kStreaming) {
     if (const auto report = health_.push(s))
       on_health(*report, t_mono_ns);
   }

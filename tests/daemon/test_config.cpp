@@ -66,6 +66,8 @@ TEST(LoadConfig, EveryKeyIsReadIntoItsField) {
            "start_when_uncalibrated = false\nlatitude_deg = 45\nheight_m = 100\n"
            "state_directory = \"/tmp/state\"\nhistory = 9\nmax_residual_rms_mg = 15\n"
            "max_predicted_error_mg = 5\n"
+           "[health]\nenabled = false\nwindow_s = 20\ndegraded_sigmas = 4\n"
+           "recalibrate_sigmas = 8\nrecalibrate_windows = 5\nmax_predicted_error_mg = 7\n"
            "[socket]\npath = \"/tmp/a.sock\"\nmode = \"0600\"\ngroup = \"root\"\n"
            "max_clients = 7\nmax_line = 1000\nqueue_messages = 64\ndrop_limit = 99\n"
            "io_uring = false\n"
@@ -114,6 +116,12 @@ TEST(LoadConfig, EveryKeyIsReadIntoItsField) {
   EXPECT_EQ(c.calibration.max_residual_rms_mg, 15.0);
   EXPECT_EQ(c.calibration.max_predicted_error_mg, 5.0);
   EXPECT_NEAR(c.gravity(), 9.806, 0.002);  // WGS-84 at 45 degrees, 100 m
+  EXPECT_FALSE(c.health.enabled);
+  EXPECT_EQ(c.health.window_s, 20.0);
+  EXPECT_EQ(c.health.degraded_sigmas, 4.0);
+  EXPECT_EQ(c.health.recalibrate_sigmas, 8.0);
+  EXPECT_EQ(c.health.recalibrate_windows, 5);
+  EXPECT_EQ(c.health.max_predicted_error_mg, 7.0);
   EXPECT_EQ(c.socket.path, "/tmp/a.sock");
   EXPECT_EQ(c.socket.mode, 0600u);
   EXPECT_EQ(c.socket.group, "root");
@@ -188,6 +196,17 @@ std::vector<RangeCase> range_cases() {
        [](auto& c) { return c.calibration.max_residual_rms_mg; }},
       {"calibration", "max_predicted_error_mg", "0", "1000", "-1", "1001",
        [](auto& c) { return c.calibration.max_predicted_error_mg; }},
+      {"health", "window_s", "1", "3600", "0.5", "3601", [](auto& c) { return c.health.window_s; }},
+      // The two sigmas also keep recalibrate >= degraded (defaults 3 and 6): each is taken to
+      // the other's default at that end.
+      {"health", "degraded_sigmas", "1", "6", "0.5", "101",
+       [](auto& c) { return c.health.degraded_sigmas; }},
+      {"health", "recalibrate_sigmas", "3", "100", "0.5", "101",
+       [](auto& c) { return c.health.recalibrate_sigmas; }},
+      {"health", "recalibrate_windows", "1", "1000", "0", "1001",
+       [](auto& c) { return c.health.recalibrate_windows; }},
+      {"health", "max_predicted_error_mg", "0.01", "1000", "0.001", "1001",
+       [](auto& c) { return c.health.max_predicted_error_mg; }},
       {"socket", "max_clients", "1", "4096", "0", "4097",
        [](auto& c) { return c.socket.max_clients; }},
       {"socket", "max_line", "64", "1048576", "63", "1048577",
@@ -221,6 +240,24 @@ TEST(LoadConfig, EveryNumericKeyTakesTheEndsOfItsRangeAndRefusesBeyond) {
           << e;
     }
   }
+}
+
+// A "recalibrate" threshold below the "degraded" one would make the stronger verdict the
+// easier one to reach: refused at the key that breaks the order (or at the one that is set).
+TEST(LoadConfig, HealthRecalibrateSigmasBelowDegradedIsRefusedAtTheKey) {
+  TempDir dir;
+  const auto path = dir / "health.toml";
+  spit(path, "[health]\ndegraded_sigmas = 4\nrecalibrate_sigmas = 3.5\n");
+  EXPECT_TRUE(contains(error_of(path.string()),
+                       path.string() + ":3:22: [health] recalibrate_sigmas: 3.5 is below "
+                                       "degraded_sigmas (4)"))
+      << error_of(path.string());
+  spit(path, "[health]\ndegraded_sigmas = 7\n");  // above the default recalibrate (6)
+  EXPECT_TRUE(contains(error_of(path.string()),
+                       path.string() + ":2:19: [health] recalibrate_sigmas: 6 is below"))
+      << error_of(path.string());
+  spit(path, "[health]\ndegraded_sigmas = 7\nrecalibrate_sigmas = 7\n");
+  EXPECT_EQ(load_config(path.string()).health.recalibrate_sigmas, 7.0);
 }
 
 TEST(LoadConfig, IntegerKeysAreRangeCheckedInTheirOwnTypeNotCutToInt) {
