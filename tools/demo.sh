@@ -4,7 +4,10 @@
 # tolerances and unknown to the daemon), runs `accelctl calibrate` while the simulated operator
 # follows the daemon's next-orientation guidance (closed loop), then shows corrected samples
 # and the achieved error against the simulator's truth. For contrast, a second session where
-# the operator only turns the sensor through the six faces.
+# the operator only turns the sensor through the six faces. Last, temperature: a chip with
+# datasheet drift calibrated at 20 C, used at 45 C (achieved against predicted error, the
+# in-service health verdict), then a second session at 45 C whose kept holds give the
+# temperature model.
 # Usage: tools/demo.sh [--seed N] [--time-scale X] [--build-dir DIR] [--report FILE]
 # (--report: where the guided session's report goes, default ./accelcal-demo-report.html)
 #   --time-scale X  simulated seconds per real second (default 4; 1 = real time)
@@ -50,24 +53,28 @@ trap 'stop_daemon; rm -rf "$work"' EXIT
 "$accelcal" simulate --seed "$seed" --poses 1 --truth-out "$work/truth.json" -o /dev/null 2>/dev/null
 
 # Starts accelcald on the simulated chip with the given operator; $1 = name, $2 = operator,
-# $3 = orientations after which the session ends, $4 = the gate's max predicted error (mg).
+# $3 = orientations after which the session ends, $4 = the gate's max predicted error (mg),
+# optional $5 = the truth file (default truth.json), $6 = more [sim] lines, $7 = the state
+# directory (default one of its own).
 start_daemon() {
   local name=$1 operator=$2 orientations=$3 gate_mg=$4
+  local truth=${5:-$work/truth.json} sim_extra=${6:-} state=${7:-$work/$1/state}
   mkdir -p "$work/$name"
   cat > "$work/$name/accelcald.toml" <<TOML
 [sensor]
 kind = "sim"
 rate_hz = 200
 [sim]
-truth = "$work/truth.json"
+truth = "$truth"
 seed = $seed
 operator = "$operator"
 poses = $((orientations + 3))   # slack: a pose that repeats an earlier one adds no orientation
 hold_s = 4.0
 turn_s = 1.5
 time_scale = $time_scale
+$sim_extra
 [calibration]
-state_directory = "$work/$name/state"
+state_directory = "$state"
 start_when_uncalibrated = false
 max_orientations = $orientations
 target_error_mg = 0.5
@@ -119,4 +126,34 @@ if grep -q '"accepted":true' "$work/faces/result.json"; then
 else
   echo "   six-face result not accepted: $(head -c 300 "$work/faces/result.json")"
 fi
+stop_daemon
+
+echo
+echo "== Temperature: the same kind of chip, now with offset and scale drift drawn within the"
+echo "   datasheet (up to 0.5 mg/C on X and Y, 0.86 mg/C on Z), calibrated at 20 C in a cold room"
+"$accelcal" simulate --seed "$seed" --poses 1 --tempco datasheet --truth-out "$work/truth-t.json" \
+  -o /dev/null 2>/dev/null
+at_temp() { printf 'temperature_profile = "constant"\ntemp_start_c = %s\n' "$1"; }
+start_daemon cold guided 9 10 "$work/truth-t.json" "$(at_temp 20)" "$work/warm-box/state"
+sock="$work/cold/accelcald.sock"
+"$accelctl" --socket "$sock" calibrate --max-wait 600 | grep -E "^calibration (ACCEPTED|REJECTED)|^temperature"
+for t in 20 45; do
+  "$accelctl" --socket "$sock" show --truth "$work/truth-t.json" --temp "$t" | tail -1
+done
+stop_daemon
+echo
+echo "== The box warms to 45 C and the sensor lies still: the in-service health check"
+start_daemon warm guided 12 10 "$work/truth-t.json" "$(at_temp 45)" "$work/warm-box/state"
+sock="$work/warm/accelcald.sock"
+health_status=0
+"$accelctl" --socket "$sock" health --wait 120 || health_status=$?
+echo "   (accelctl health exit status $health_status: 0 ok, 4 degraded, 5 recalibrate)"
+echo
+echo "== A second session at 45 C: the holds kept from 20 C and the new ones give the"
+echo "   temperature model, so the calibration holds at both temperatures and between"
+"$accelctl" --socket "$sock" calibrate --max-wait 600 | grep -E "^calibration (ACCEPTED|REJECTED)|^temperature"
+for t in 20 32 45; do
+  "$accelctl" --socket "$sock" show --truth "$work/truth-t.json" --temp "$t" | tail -1
+done
+"$accelctl" --socket "$sock" health --wait 120 || true
 stop_daemon

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <fstream>
 
+#include "common/run_program.hpp"
 #include "daemon_process.hpp"
 #include "io/calibration_file.hpp"
 #include "io/hold_store.hpp"
@@ -18,6 +19,8 @@ namespace accelcal::test {
 namespace {
 
 namespace fs = std::filesystem;
+
+const RunOptions kToolOutput{.stdin_file = {}, .merge_stderr = true, .timeout = 10s};
 
 // The simulated chip with datasheet temperature coefficients (the same chip for one seed),
 // held at a constant die temperature.
@@ -97,6 +100,33 @@ TEST(DaemonKeptHolds, ASecondSessionAtAnotherTemperatureYieldsTheTemperatureMode
   EXPECT_GT(kept.holds.size(), first_count);
   EXPECT_NEAR(kept.holds.front().hold.temp_c, 20.0, 0.5);
   EXPECT_NEAR(kept.holds.back().hold.temp_c, 40.0, 0.5);
+
+  // accelctl show names the model and its span; with a truth (here the stored calibration
+  // itself, so the achieved error is 0) and --temp it states the prediction at that temperature.
+  const std::string sock = daemon.socket_path().string();
+  auto r = run_program({ACCELCTL_PATH, "--socket", sock, "show"}, kToolOutput);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto& drift = second.temperature->bias_per_c;
+  EXPECT_NE(r.out.find(fmt::format("offset drift {:+.3f} {:+.3f} {:+.3f} mg/C", drift[0] * 1000.0,
+                                   drift[1] * 1000.0, drift[2] * 1000.0)),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find(fmt::format("holds seen at {:.1f}..{:.1f} C", second.temperature->min_seen_c,
+                                   second.temperature->max_seen_c)),
+            std::string::npos)
+      << r.out;
+  const std::string stored = (dir.path() / "state" / "calibration.json").string();
+  r = run_program({ACCELCTL_PATH, "--socket", sock, "show", "--truth", stored, "--temp", "60"},
+                  kToolOutput);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find(fmt::format("achieved RMS error 0.000 mg over all directions at 60 C "
+                                   "(predicted {:.3f} mg there",
+                                   second.predicted_rms_error_mg(60.0))),
+            std::string::npos)
+      << r.out;
+  EXPECT_GT(second.predicted_rms_error_mg(60.0), second.predicted_rms_error_mg(30.0));
+  r = run_program({ACCELCTL_PATH, "--socket", sock, "show", "--temp", "60"}, kToolOutput);
+  EXPECT_EQ(r.exit_code, 2) << r.out;  // --temp needs --truth
 }
 
 }  // namespace

@@ -284,7 +284,7 @@ int cmd_restore(const Common& c, std::uint64_t number) {
   return kExitOk;
 }
 
-int cmd_show(const Common& c, const std::string& truth_file) {
+int cmd_show(const Common& c, const std::string& truth_file, std::optional<double> temp_c) {
   const protocol::CalibrationInfo info = fetch_calibration(c);
   if (c.json) {
     if (info.calibration.is_null())
@@ -300,12 +300,23 @@ int cmd_show(const Common& c, const std::string& truth_file) {
   if (!truth_file.empty()) {
     const Calibration truth = io::load_calibration(truth_file);
     const Calibration stored = io::calibration_from_json(info.calibration, "CALIBRATION");
-    std::cout << fmt::format(
-        "vs truth:   achieved RMS error {:.3f} mg over all directions (predicted {:.3f} mg; "
-        "uncorrected {:.1f} mg)\n",
-        calib::achieved_rms_error_mg(stored, truth), stored.quality.predicted_rms_error_mg,
-        calib::achieved_rms_error_mg(Calibration::nominal(InputUnits::kG, truth.gravity_mps2),
-                                     truth));
+    const Calibration uncorrected = Calibration::nominal(InputUnits::kG, truth.gravity_mps2);
+    if (temp_c) {
+      // Both at the sensor's temperature: the truth's drift against the calibration's model
+      // of it (none: its reference-temperature correction) and its own prediction there.
+      std::cout << fmt::format(
+          "vs truth:   achieved RMS error {:.3f} mg over all directions at {:g} C (predicted "
+          "{:.3f} mg there; uncorrected {:.1f} mg)\n",
+          calib::achieved_rms_error_mg(stored, truth, *temp_c), *temp_c,
+          stored.predicted_rms_error_mg(*temp_c),
+          calib::achieved_rms_error_mg(uncorrected, truth, *temp_c));
+    } else {
+      std::cout << fmt::format(
+          "vs truth:   achieved RMS error {:.3f} mg over all directions (predicted {:.3f} mg; "
+          "uncorrected {:.1f} mg)\n",
+          calib::achieved_rms_error_mg(stored, truth), stored.quality.predicted_rms_error_mg,
+          calib::achieved_rms_error_mg(uncorrected, truth));
+    }
   }
   return kExitOk;
 }

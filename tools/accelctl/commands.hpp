@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "protocol/messages.hpp"
@@ -46,7 +47,8 @@ int cmd_calibrate(const Common& c, bool start, double max_wait_s);
 int cmd_control(const Common& c, const std::string& command);  // "FINISH", "CANCEL", "CALIBRATE"
 // truth_file: a simulated sensor's true error (calibration JSON): also prints the error the
 // stored calibration achieves against it, over all directions.
-int cmd_show(const Common& c, const std::string& truth_file);
+// `temp_c`: the achieved error against the truth at that sensor temperature (with --truth).
+int cmd_show(const Common& c, const std::string& truth_file, std::optional<double> temp_c);
 // The report of the stored calibration (its kept holds included) as HTML in `output`, and/or
 // its numbers as JSON in `document`.
 int cmd_report(const Common& c, const std::string& output, const std::string& document);

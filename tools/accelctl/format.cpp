@@ -118,6 +118,23 @@ std::string format_calibration(const nlohmann::json& c) {
         q.value("residual_rms_mg", 0.0), q.value("residual_max_mg", 0.0),
         q.value("orientations", 0), q.value("converged", false) ? "yes" : "no");
   }
+  if (const auto t = c.find("temperature"); t != c.end() && t->is_object()) {
+    // Offset drift in mg/C when the input is in g (the simulator's, the daemon's), else in
+    // input units; the span seen says where the terms are measured and where extrapolated.
+    const bool in_g = c.value("input_units", "") == "g";
+    std::string drift;
+    for (const auto& v : t->value("bias_per_c", nlohmann::json::array()))
+      drift += fmt::format(" {:+.3f}", v.get<double>() * (in_g ? 1000.0 : 1.0));
+    const auto seen = t->find("seen_c");
+    out += fmt::format("temperature: model at {:.1f} C, offset drift{} {}/C, {}\n",
+                       t->value("reference_c", 0.0), drift, in_g ? "mg" : "units",
+                       seen != t->end() && seen->is_array() && seen->size() == 2
+                           ? fmt::format("holds seen at {:.1f}..{:.1f} C", (*seen)[0].get<double>(),
+                                         (*seen)[1].get<double>())
+                           : std::string("span seen unknown"));
+  } else {
+    out += "temperature: no model (the correction does not depend on the temperature)\n";
+  }
   out += fmt::format("created:    {}\n", c.value("created_utc", "?"));
   if (const auto a = c.find("alignment"); a != c.end() && a->is_object()) {
     out += fmt::format(

@@ -78,6 +78,11 @@ int main(int argc, char** argv) {
   show->add_option(
       "--truth", truth,
       "simulator's true error (calibration JSON): print the achieved error against it");
+  std::optional<double> show_temp_c;
+  show->add_option("--temp", show_temp_c,
+                   "with --truth: the achieved and predicted error at this sensor temperature, C")
+      ->check(CLI::Range(-40.0, 85.0))
+      ->needs("--truth");
 
   auto* history = app.add_subcommand(
       "history", "the calibrations the stored one replaced, most recent first (numbered)");
@@ -125,7 +130,7 @@ int main(int argc, char** argv) {
     if (cancel->parsed())
       return cmd_control(common, "CANCEL");
     if (show->parsed())
-      return cmd_show(common, truth);
+      return cmd_show(common, truth, show_temp_c);
     if (history->parsed())
       return cmd_history(common);
     if (restore->parsed())
