@@ -173,6 +173,10 @@ void read_sensor(const Config& c, const toml::table* t, SensorConfig& s) {
   r.read_range("rate_hz", s.rate_hz, sensor::Mpu6050Config::kMinRateHz,
                sensor::Mpu6050Config::kMaxRateHz);
   r.read("fifo", s.fifo);
+  r.read("gyro", s.gyro);
+  r.read("gyro_range_dps", s.gyro_range_dps);
+  if (std::set<int>{250, 500, 1000, 2000}.count(s.gyro_range_dps) == 0)
+    r.fail(*t->get("gyro_range_dps"), "gyro_range_dps", "must be 250, 500, 1000 or 2000");
   r.read_range("poll_hz", s.poll_hz, 0.0, 10000.0);
   r.finish();
 }

@@ -27,6 +27,9 @@ struct SensorConfig {
   double rate_hz = 100.0;  // output data rate (timer period)
   bool fifo = true;        // read through the chip's FIFO (false: the data registers)
   double poll_hz = 0.0;    // how often the driver is polled; 0: the driver's choice
+  // The gyro: read with the accelerometer (14-byte FIFO frames), SAMPLE carries `gyro`.
+  bool gyro = false;
+  int gyro_range_dps = 500;  // 250, 500, 1000, 2000 (a hand's turn passes 250 deg/s)
 };
 
 // A fault the simulated chip injects (tests): the chip stops answering at `at_s` (simulated

@@ -8,11 +8,14 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <numbers>
 
 #include "accelcal/error.hpp"
 #include "accelcal/gravity.hpp"
+#include "calib/gyro_calibration.hpp"
 #include "daemon/systemd_notify.hpp"
 #include "io/calibration_json.hpp"
+#include "io/gyro_calibration_json.hpp"
 #include "io/utc_time.hpp"
 #include "protocol/sample_time.hpp"
 #include "sensor/clock.hpp"
@@ -48,6 +51,8 @@ Daemon::Daemon(Config config, DaemonOptions options)
   store_.emplace(config_.calibration.state_directory,
                  static_cast<std::size_t>(config_.calibration.history));
   hold_store_.emplace(store_->directory());
+  gyro_rad_s_per_count_ =
+      calib::nominal_gyro_scale(GyroUnits::kCounts, config_.sensor.gyro_range_dps);
 
   SessionHooks hooks;
   hooks.progress = [this](const protocol::CalProgress& p) {
@@ -268,8 +273,30 @@ void Daemon::keep_holds(const std::vector<Orientation>& fresh,
   load_kept_holds();
 }
 
+void Daemon::load_gyro_calibration() {
+  gyro_calibration_.reset();
+  if (!calibration_ || !config_.sensor.gyro)
+    return;
+  try {
+    gyro_calibration_ = io::load_gyro_calibration(store_->current_path());
+  } catch (const Error& e) {
+    spdlog::warn("calibration: the gyro object is unusable ({}); gyro at the nominal scale",
+                 e.what());
+    return;
+  }
+  if (gyro_calibration_ && gyro_calibration_->input_units == GyroUnits::kRaw) {
+    spdlog::warn("calibration: the gyro object is in raw units; gyro at the nominal scale");
+    gyro_calibration_.reset();
+  }
+  if (gyro_calibration_)
+    spdlog::info("calibration: gyro correction in {} (residual {:.3f} deg rms)",
+                 to_string(gyro_calibration_->input_units),
+                 gyro_calibration_->quality.residual_rms_deg);
+}
+
 void Daemon::use_calibration(std::optional<Calibration> cal) {
   calibration_ = std::move(cal);
+  load_gyro_calibration();
   still_.restart();  // the published frame changed
   corrector_ = calibration_ ? calib::Corrector(*calibration_) : calib::Corrector();
   health_.set_calibration(calibration_);
@@ -357,6 +384,25 @@ void Daemon::on_sample(const sensor::RawSample& raw, std::int64_t t_mono_ns) {
   }
   out.raw_g = protocol::Vector3{s.v.x(), s.v.y(), s.v.z()};
   out.temp_c = s.temp_c;
+  if (raw.has_gyro && config_.sensor.gyro) {
+    const Eigen::Vector3d counts(raw.gyro_counts[0], raw.gyro_counts[1], raw.gyro_counts[2]);
+    const Eigen::Vector3d nominal = counts * gyro_rad_s_per_count_;
+    Eigen::Vector3d w = nominal;
+    if (gyro_calibration_) {
+      switch (gyro_calibration_->input_units) {
+        case GyroUnits::kCounts:
+          w = gyro_calibration_->apply(counts);
+          break;
+        case GyroUnits::kDegPerS:
+          w = gyro_calibration_->apply(nominal * (180.0 / std::numbers::pi));
+          break;
+        default:  // rad/s (raw is refused when loaded)
+          w = gyro_calibration_->apply(nominal);
+      }
+    }
+    out.gyro_rad_s = protocol::Vector3{w.x(), w.y(), w.z()};
+    out.gyro_raw_rad_s = protocol::Vector3{nominal.x(), nominal.y(), nominal.z()};
+  }
   out.calibrated = calibration_.has_value();
   still_.push(s, acc);
   if (const auto tilt = still_.tilt()) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "accelcal/calibration.hpp"
+#include "accelcal/gyro_calibration.hpp"
 #include "calib/corrector.hpp"
 #include "calib/health_monitor.hpp"
 #include "daemon/carrier_level.hpp"
@@ -63,6 +64,7 @@ class Daemon {
   void step_level_capture(double t_s);  // per sample while a capture waits
   void end_level_capture(const std::string& refusal);
   void use_calibration(std::optional<Calibration> cal);
+  void load_gyro_calibration();  // the stored file's gyro object (after use_calibration)
   protocol::Status status() const;
   protocol::History history() const;
   // ?RESTORE: history entry `number` back in use; STATUS, or ERROR with the reason.
@@ -81,6 +83,9 @@ class Daemon {
   std::vector<io::KeptHold> kept_holds_;     // oldest first
   std::optional<Calibration> calibration_;   // the stored one in use
   calib::Corrector corrector_;
+  // The stored calibration's `gyro` object, when it has one in units the daemon reads.
+  std::optional<GyroCalibration> gyro_calibration_;
+  double gyro_rad_s_per_count_ = 0.0;  // nominal, at [sensor] gyro_range_dps
   // Outside sessions: |a| against g over still windows (docs/detector.md#health).
   calib::HealthMonitor health_;
   std::optional<protocol::Health> health_report_;  // the latest check (STATUS, HEALTH)

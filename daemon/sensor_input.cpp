@@ -33,6 +33,8 @@ sensor::Mpu6050Config driver_config(const SensorConfig& c, double time_scale) {
   if (c.dlpf_hz != 0)
     d.dlpf_cfg = kDlpfCfg.at(c.dlpf_hz);
   d.use_fifo = c.fifo;
+  d.fifo_gyro = c.gyro;
+  d.gyro_range_dps = c.gyro_range_dps;
   if (c.poll_hz > 0.0)
     d.poll_interval_ns = static_cast<std::int64_t>(1e9 / c.poll_hz);
   return d;

@@ -223,6 +223,8 @@ Sample sample_from(const json& j) {
   s.acc_mps2 = field<Vector3>(j, "SAMPLE", "acc");
   s.raw_g = optional_field<Vector3>(j, "SAMPLE", "raw");
   s.temp_c = optional_field<double>(j, "SAMPLE", "temp_c");
+  s.gyro_rad_s = optional_field<Vector3>(j, "SAMPLE", "gyro");
+  s.gyro_raw_rad_s = optional_field<Vector3>(j, "SAMPLE", "gyro_raw");
   s.calibrated = field<bool>(j, "SAMPLE", "calibrated");
   s.roll_deg = optional_field<double>(j, "SAMPLE", "roll_deg");
   s.pitch_deg = optional_field<double>(j, "SAMPLE", "pitch_deg");
@@ -339,6 +341,12 @@ void append_sample(const Sample& s, std::string& out, bool with_raw, bool with_t
                         (*s.raw_g)[2]);
   if (s.temp_c && std::isfinite(*s.temp_c))
     it = fmt::format_to(it, R"(,"temp_c":{:.2f})", *s.temp_c);
+  if (s.gyro_rad_s)
+    it = fmt::format_to(it, R"(,"gyro":[{:.7f},{:.7f},{:.7f}])", (*s.gyro_rad_s)[0],
+                        (*s.gyro_rad_s)[1], (*s.gyro_rad_s)[2]);
+  if (with_raw && s.gyro_raw_rad_s)
+    it = fmt::format_to(it, R"(,"gyro_raw":[{:.7f},{:.7f},{:.7f}])", (*s.gyro_raw_rad_s)[0],
+                        (*s.gyro_raw_rad_s)[1], (*s.gyro_raw_rad_s)[2]);
   if (with_tilt && s.roll_deg && s.pitch_deg && std::isfinite(*s.roll_deg) &&
       std::isfinite(*s.pitch_deg))
     it = fmt::format_to(it, R"(,"roll_deg":{:.4f},"pitch_deg":{:.4f})", *s.roll_deg, *s.pitch_deg);

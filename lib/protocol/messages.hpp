@@ -16,8 +16,8 @@ namespace accelcal::protocol {
 
 // Bumped: major on an incompatible change, minor when fields or classes are added.
 inline constexpr int kProtocolMajor = 1;
-inline constexpr int kProtocolMinor =
-    3;  // 1: WATCH shm, SAMPLE_RING; 2: HEALTH; 3: ?LEVEL, WATCH tilt, ?HISTORY, ?RESTORE
+inline constexpr int kProtocolMinor = 4;  // 1: WATCH shm, SAMPLE_RING; 2: HEALTH; 3: ?LEVEL, WATCH
+                                          // tilt, ?HISTORY, ?RESTORE; 4: SAMPLE gyro, gyro_raw
 
 using Vector3 = std::array<double, 3>;
 
@@ -36,6 +36,11 @@ struct Sample {
   Vector3 acc_mps2{};            // corrected acceleration (nominal scale when uncalibrated)
   std::optional<Vector3> raw_g;  // the driver's reading in nominal g (only for WATCH raw)
   std::optional<double> temp_c;
+  // The gyro ([sensor] gyro = true): angular rate in rad/s, corrected with the stored
+  // calibration's `gyro` object (nominal scale without one), and the driver's reading at the
+  // nominal scale in rad/s (only for WATCH raw).
+  std::optional<Vector3> gyro_rad_s;
+  std::optional<Vector3> gyro_raw_rad_s;
   bool calibrated = false;  // false: acc uses the nominal scale, no stored calibration
   // Roll and pitch of `acc` (the carrier's, once levelled), degrees: the mean of the current
   // still hold; only while still and only for WATCH tilt.

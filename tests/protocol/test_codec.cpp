@@ -39,6 +39,24 @@ TEST(Codec, SampleRoundTripsAtItsPrecision) {
   EXPECT_TRUE(back.calibrated);
 }
 
+TEST(Codec, SampleCarriesTheGyroAndWithRawItsReading) {
+  Sample s = example_sample();
+  s.gyro_rad_s = Vector3{0.0123456, -1.5, 3.25};
+  s.gyro_raw_rad_s = Vector3{0.35, -0.0000001, 2.0};
+  const Sample back = std::get<Sample>(decode(encode(s)));
+  ASSERT_TRUE(back.gyro_rad_s && back.gyro_raw_rad_s);
+  for (std::size_t axis = 0; axis < 3; ++axis) {
+    EXPECT_NEAR((*back.gyro_rad_s)[axis], (*s.gyro_rad_s)[axis], 1e-7);
+    EXPECT_NEAR((*back.gyro_raw_rad_s)[axis], (*s.gyro_raw_rad_s)[axis], 1e-7);
+  }
+  std::string plain;
+  append_sample(s, plain, /*with_raw=*/false);
+  const Sample without_raw = std::get<Sample>(decode(plain));
+  EXPECT_TRUE(without_raw.gyro_rad_s);
+  EXPECT_FALSE(without_raw.gyro_raw_rad_s);
+  EXPECT_EQ(plain.find("gyro_raw"), std::string::npos) << plain;
+}
+
 TEST(Codec, FieldsWithoutValueAreLeftOutNeverNull) {
   Sample s = example_sample();
   s.raw_g.reset();

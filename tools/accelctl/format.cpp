@@ -52,6 +52,12 @@ std::string format_sample(const protocol::Sample& s) {
         fmt::format("  raw {:+.5f} {:+.5f} {:+.5f} g", (*s.raw_g)[0], (*s.raw_g)[1], (*s.raw_g)[2]);
   if (s.temp_c)
     out += fmt::format("  {:.1f} C", *s.temp_c);
+  if (s.gyro_rad_s)
+    out += fmt::format("  gyro {:+8.5f} {:+8.5f} {:+8.5f} rad/s", (*s.gyro_rad_s)[0],
+                       (*s.gyro_rad_s)[1], (*s.gyro_rad_s)[2]);
+  if (s.gyro_raw_rad_s)
+    out += fmt::format("  gyro_raw {:+8.5f} {:+8.5f} {:+8.5f} rad/s", (*s.gyro_raw_rad_s)[0],
+                       (*s.gyro_raw_rad_s)[1], (*s.gyro_raw_rad_s)[2]);
   if (s.roll_deg && s.pitch_deg)
     out += fmt::format("  roll {:+.3f} pitch {:+.3f} deg", *s.roll_deg, *s.pitch_deg);
   out += s.calibrated ? "" : "  (uncalibrated)";
