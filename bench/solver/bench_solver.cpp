@@ -20,10 +20,11 @@ std::vector<Orientation> make_holds(int n, std::uint64_t seed) {
   return holds;
 }
 
-void run_solve(benchmark::State& state, Model model, bool next_best) {
+void run_solve(benchmark::State& state, Model model, bool next_best, bool select = true) {
   const auto holds = make_holds(static_cast<int>(state.range(0)), 7);
   SolverOptions o;
   o.model = model;
+  o.select_model = select;
   if (!next_best)
     o.next_best_candidates = 0;
   for (auto _ : state) {
@@ -40,6 +41,10 @@ void BM_SolveAuto(benchmark::State& s) {
 void BM_SolveAutoNoNextBest(benchmark::State& s) {
   run_solve(s, Model::kAuto, false);
 }
+// The cost of model selection (2 x N leave-one-hold-out refits from N >= 9 distinct holds).
+void BM_SolveAutoNoSelection(benchmark::State& s) {
+  run_solve(s, Model::kAuto, true, false);
+}
 void BM_SolveFull(benchmark::State& s) {
   run_solve(s, Model::kFull, true);
 }
@@ -47,6 +52,7 @@ void BM_SolveBiasScale(benchmark::State& s) {
   run_solve(s, Model::kBiasScale, true);
 }
 BENCHMARK(BM_SolveAuto)->Arg(3)->Arg(6)->Arg(12)->Arg(50)->Arg(200)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SolveAutoNoSelection)->Arg(12)->Arg(50)->Arg(200)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SolveAutoNoNextBest)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SolveFull)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SolveBiasScale)->Arg(50)->Unit(benchmark::kMicrosecond);

@@ -8,6 +8,7 @@ add_library(accelcal_calib STATIC
   health_monitor.cpp
   hold_statistics.cpp
   model_params.cpp
+  model_selection.cpp
   next_best.cpp
   orientation_set.cpp
   pooled_solve.cpp

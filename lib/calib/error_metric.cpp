@@ -13,10 +13,14 @@ double achieved_rms_error_mg(const Calibration& solved, const Calibration& truth
 }
 
 double achieved_rms_error_mg(const Calibration& solved, const Calibration& truth, double temp_c) {
+  return achieved_rms_error_mg(solved, truth, fibonacci_sphere(kErrorMetricDirections), temp_c);
+}
+
+double achieved_rms_error_mg(const Calibration& solved, const Calibration& truth,
+                             const std::vector<Eigen::Vector3d>& directions, double temp_c) {
   // The reading per m/s^2 of true specific force: inverting a = M_t(T) (p - b_t(T)).
   const Eigen::Matrix3d reading_per_mps2 = truth.matrix_at(temp_c).inverse();
   const Eigen::Vector3d bias = truth.bias_at(temp_c);
-  const std::vector<Eigen::Vector3d> directions = fibonacci_sphere(kErrorMetricDirections);
   double sum_sq = 0.0;
   for (const Eigen::Vector3d& u : directions) {
     const Eigen::Vector3d a = truth.gravity_mps2 * u;

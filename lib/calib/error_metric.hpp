@@ -15,6 +15,9 @@
 // predicted = sqrt(E[achieved^2]): the length |e|, NOT the per-axis RMS (|e| / sqrt(3)).
 #pragma once
 
+#include <Eigen/Core>
+#include <vector>
+
 #include "accelcal/calibration.hpp"
 
 namespace accelcal::calib {
@@ -29,5 +32,9 @@ double achieved_rms_error_mg(const Calibration& solved, const Calibration& truth
 // The same at temperature temp_c: the truth's reading at temp_c (its temperature terms, if any)
 // corrected by `solved` at temp_c (Calibration::apply(p, T)).
 double achieved_rms_error_mg(const Calibration& solved, const Calibration& truth, double temp_c);
+// The same over the given unit vectors only (true up directions in the truth's frame, e.g.
+// fibonacci_cap of a tilt-limited carrier's reachable directions).
+double achieved_rms_error_mg(const Calibration& solved, const Calibration& truth,
+                             const std::vector<Eigen::Vector3d>& directions, double temp_c);
 
 }  // namespace accelcal::calib

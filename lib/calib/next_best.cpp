@@ -1,5 +1,6 @@
 #include "calib/next_best.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -21,6 +22,42 @@ std::vector<Eigen::Vector3d> fibonacci_sphere(int n) {
   return points;
 }
 
+std::vector<Eigen::Vector3d> fibonacci_cap(int n, const Eigen::Vector3d& centre,
+                                           double max_angle_deg) {
+  std::vector<Eigen::Vector3d> points;
+  if (n <= 0)
+    return points;
+  points.reserve(static_cast<std::size_t>(n));
+  // Equal area: z = cos(angle) uniform in [cos(max), 1], about +z, then turned onto the centre.
+  const double zmin = std::cos(std::clamp(max_angle_deg, 0.0, 180.0) * std::numbers::pi / 180.0);
+  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+  const Eigen::Quaterniond turn =
+      Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), centre.normalized());
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - (1.0 - zmin) * (i + 0.5) / n;
+    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    const double phi = golden * i;
+    points.push_back(turn * Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), z));
+  }
+  return points;
+}
+
+Eigen::MatrixXd error_weight_over(const ParamVector& theta, const std::vector<int>& free,
+                                  const std::vector<Eigen::Vector3d>& directions) {
+  const auto k = static_cast<Eigen::Index>(free.size());
+  Eigen::MatrixXd q = Eigen::MatrixXd::Zero(k, k);
+  Eigen::Matrix<double, 3, Eigen::Dynamic> a(3, k);
+  for (const Eigen::Vector3d& u : directions) {
+    const Eigen::Matrix<double, 3, kNumParams> full = correction_jacobian(theta, u);
+    for (Eigen::Index j = 0; j < k; ++j)
+      a.col(j) = full.col(free[static_cast<std::size_t>(j)]);
+    q.noalias() += a.transpose() * a;
+  }
+  if (!directions.empty())
+    q /= static_cast<double>(directions.size());
+  return q;
+}
+
 NextBestPose next_best_orientation(const ParamVector& theta, const std::vector<int>& free,
                                    const Eigen::MatrixXd& covariance,
                                    const Eigen::Matrix3d& mean_noise, int candidates) {
@@ -31,6 +68,16 @@ NextBestPose next_best_orientation(const ParamVector& theta, const std::vector<i
     for (Eigen::Index j = 0; j < k; ++j)
       q(i, j) = q_full(free[static_cast<std::size_t>(i)], free[static_cast<std::size_t>(j)]);
   }
+  return next_best_orientation(theta, free, covariance, mean_noise, fibonacci_sphere(candidates),
+                               q);
+}
+
+NextBestPose next_best_orientation(const ParamVector& theta, const std::vector<int>& free,
+                                   const Eigen::MatrixXd& covariance,
+                                   const Eigen::Matrix3d& mean_noise,
+                                   const std::vector<Eigen::Vector3d>& candidates,
+                                   const Eigen::MatrixXd& q) {
+  const auto k = static_cast<Eigen::Index>(free.size());
   const Eigen::MatrixXd cqc = covariance * q * covariance;
   const double mse = (q * covariance).trace();
   const Eigen::Matrix3d n = n_matrix(theta);
@@ -40,7 +87,7 @@ NextBestPose next_best_orientation(const ParamVector& theta, const std::vector<i
   best.predicted_rms_mg = best.current_rms_mg;
   double best_gain = -1.0;
   Eigen::VectorXd j(k);
-  for (const Eigen::Vector3d& u : fibonacci_sphere(candidates)) {
+  for (const Eigen::Vector3d& u : candidates) {
     const ParamVector grad = norm_residual_gradient(theta, u);
     for (Eigen::Index i = 0; i < k; ++i)
       j(i) = grad(free[static_cast<std::size_t>(i)]);

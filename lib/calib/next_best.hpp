@@ -21,11 +21,29 @@ struct NextBestPose {
 
 // `n` points spread evenly over the unit sphere.
 std::vector<Eigen::Vector3d> fibonacci_sphere(int n);
+// `n` points spread evenly (equal area) over the cap of directions within `max_angle_deg` of the
+// unit vector `centre`: where a tilt-limited carrier can point its up direction.
+std::vector<Eigen::Vector3d> fibonacci_cap(int n, const Eigen::Vector3d& centre,
+                                           double max_angle_deg);
+
+// E_u[A(u)^T A(u)] over the free parameters for u uniform over `directions` (the mean over the
+// points; error_weight is the closed form over the whole sphere): trace(Q C) is then the
+// predicted mean squared error (g^2) of the corrected acceleration over those directions.
+Eigen::MatrixXd error_weight_over(const ParamVector& theta, const std::vector<int>& free,
+                                  const std::vector<Eigen::Vector3d>& directions);
 
 // theta: current estimate; free/covariance: the free parameters and their covariance;
 // mean_noise: covariance of the next hold's mean reading in normalised units (g^2).
 NextBestPose next_best_orientation(const ParamVector& theta, const std::vector<int>& free,
                                    const Eigen::MatrixXd& covariance,
                                    const Eigen::Matrix3d& mean_noise, int candidates);
+// The same over the given candidate directions, lowering the error weighted by `q` (|free| x
+// |free|, e.g. error_weight_over a tilt-limited carrier's reachable cap): the predicted figures
+// are then over the directions q averages.
+NextBestPose next_best_orientation(const ParamVector& theta, const std::vector<int>& free,
+                                   const Eigen::MatrixXd& covariance,
+                                   const Eigen::Matrix3d& mean_noise,
+                                   const std::vector<Eigen::Vector3d>& candidates,
+                                   const Eigen::MatrixXd& q);
 
 }  // namespace accelcal::calib

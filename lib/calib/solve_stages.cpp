@@ -76,6 +76,15 @@ void validate(const SolverOptions& o) {
   if (!(o.min_temperature_span_c >= 0.0) || !std::isfinite(o.min_temperature_span_c))
     throw Error("SolverOptions.min_temperature_span_c",
                 "must be >= 0, got " + std::to_string(o.min_temperature_span_c));
+  if (!(o.reachable_tilt_deg >= 0.0 && o.reachable_tilt_deg <= 180.0))
+    throw Error("SolverOptions.reachable_tilt_deg",
+                "must be in [0, 180] degrees (0: every direction), got " +
+                    std::to_string(o.reachable_tilt_deg));
+  if (!o.reachable_up.allFinite())
+    throw Error("SolverOptions.reachable_up", "must be finite");
+  if (!(o.min_useful_gain >= 0.0 && o.min_useful_gain < 1.0))
+    throw Error("SolverOptions.min_useful_gain",
+                "must be in [0, 1), got " + std::to_string(o.min_useful_gain));
   if (!(o.min_scale < o.max_scale))
     throw Error("SolverOptions.min_scale/max_scale", "min_scale must be below max_scale");
   validate(o.priors);
@@ -455,7 +464,8 @@ void write_records(Calibration& cal, const std::vector<Hold>& holds, const Param
 NextBestPose next_best_guidance(const std::vector<Orientation>& orientations,
                                 const std::vector<Hold>& holds, const Estimate& estimate,
                                 const Eigen::MatrixXd& covariance, const InputFrame& frame,
-                                const FitSpec& spec, const SolverOptions& o) {
+                                const FitSpec& spec, const SolverOptions& o,
+                                const std::vector<Eigen::Vector3d>* reachable) {
   std::vector<double> var[3];
   std::vector<double> samples;
   for (const auto& h : holds) {
@@ -469,6 +479,9 @@ NextBestPose next_best_guidance(const std::vector<Orientation>& orientations,
   for (int a = 0; a < 3; ++a)
     noise(a, a) = std::max(median(var[a]) / n_next, kMinResidualSigma * kMinResidualSigma) *
                   estimate.scatter * estimate.scatter;
+  if (reachable)
+    return next_best_orientation(estimate.theta, spec.free, covariance, noise, *reachable,
+                                 error_weight_over(estimate.theta, spec.free, *reachable));
   return next_best_orientation(estimate.theta, spec.free, covariance, noise,
                                o.next_best_candidates);
 }

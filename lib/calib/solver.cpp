@@ -1,16 +1,23 @@
 #include "calib/solver.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <ctime>
 #include <optional>
 #include <string>
 
 #include "calib/ellipsoid_fit.hpp"
+#include "calib/model_selection.hpp"
 #include "calib/quality_gate.hpp"
 #include "calib/solve_stages.hpp"
 
 namespace accelcal::calib {
 
 namespace {
+
+// Points of a tilt-limited carrier's cap the reachable error averages over (and, at least, the
+// guidance's candidates there).
+constexpr int kReachablePoints = 400;
 
 std::string utc_now_iso8601() {
   const std::time_t now = std::time(nullptr);
@@ -70,6 +77,28 @@ SolveResult solve(const std::vector<Orientation>& orientations, const SolverOpti
   Rejection rejection = reject_outliers(std::move(holds), start, spec, needed, o);
   holds = std::move(rejection.holds);
   RobustFit robust = robust_fit(holds, std::move(rejection.estimate), spec, o);
+  if (o.model == Model::kAuto && o.select_model) {
+    // Do the data support the cross-axis terms? (docs/solver.md#model-selection)
+    const std::size_t distinct = count_distinct(robust.estimate.theta, holds, o.distinct_angle_deg);
+    if (distinct >= kMinDistinctForSelection) {
+      const FitSpec six_spec = without_cross_axis(spec);
+      RobustFit six = fit_six_terms(holds, robust.estimate, six_spec, o);
+      const std::vector<int> groups =
+          direction_groups(robust.estimate.theta, holds, kSelectionGroupDeg);
+      const LeaveOneOut loo9 = leave_one_out(holds, groups, robust.estimate, spec, o);
+      const LeaveOneOut loo6 = leave_one_out(holds, groups, six.estimate, six_spec, o);
+      cal.model_selection = choose_model(distinct, &loo6, &loo9);
+      if (cal.model_selection->kept == Model::kBiasScale) {
+        // The 6-term estimate (cross-axis terms 0) with the 9-term posterior's uncertainty at it:
+        // terms the data did not support still count in the predicted error and the guidance,
+        // as the datasheet allows them (2 %), and are listed in prior_dominated.
+        robust.estimate = six.estimate;
+        *robust.pass.theta = six.estimate.theta;
+      }
+    } else {
+      cal.model_selection = choose_model(distinct, nullptr, nullptr);
+    }
+  }
   const Estimate& estimate = robust.estimate;
   const CovarianceEstimate cov = estimate_covariance(robust.pass, holds, estimate, spec);
 
@@ -92,11 +121,32 @@ SolveResult solve(const std::vector<Orientation>& orientations, const SolverOpti
   result.reason = gate_reason(gate, o);
   result.accepted = result.reason.empty();
 
+  // A tilt-limited carrier: the directions it can reach, and the predicted error over them.
+  std::optional<std::vector<Eigen::Vector3d>> cap;
+  if (o.reachable_tilt_deg > 0.0 && o.reachable_tilt_deg < 180.0) {
+    Eigen::Vector3d up = o.reachable_up;
+    for (std::size_t i = 0; i < holds.size() && up.squaredNorm() == 0.0; ++i) {
+      if (holds[i].active)
+        up = corrected(estimate.theta, holds[i].q, holds[i].dt);
+    }
+    if (up.squaredNorm() > 0.0) {
+      cap = fibonacci_cap(std::max(o.next_best_candidates, kReachablePoints), up,
+                          o.reachable_tilt_deg);
+      const Eigen::MatrixXd q = error_weight_over(estimate.theta, spec.free, *cap);
+      ReachableDirections r;
+      r.tilt_deg = o.reachable_tilt_deg;
+      r.up = up.normalized();
+      r.predicted_rms_error_mg = 1000.0 * std::sqrt(std::max((q * cov.covariance).trace(), 0.0));
+      cal.reachable = r;
+    }
+  }
+
   if (o.next_best_candidates > 0) {
-    const NextBestPose nb =
-        next_best_guidance(orientations, holds, estimate, cov.covariance, frame, spec, o);
+    const NextBestPose nb = next_best_guidance(orientations, holds, estimate, cov.covariance, frame,
+                                               spec, o, cap ? &*cap : nullptr);
     result.next_best_direction = nb.direction;
     result.next_best_predicted_mg = nb.predicted_rms_mg;
+    result.more_poses_help = nb.predicted_rms_mg < (1.0 - o.min_useful_gain) * nb.current_rms_mg;
   }
   return result;
 }

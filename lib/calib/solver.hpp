@@ -21,8 +21,13 @@ struct SolveResult {
   // Where to hold the sensor next: the unit vector (sensor frame) that should point up, i.e.
   // the direction of the corrected reading, and the predicted RMS error (mg, over all
   // directions) once a hold there is added. Zero vector if it could not be computed.
+  // With SolverOptions::reachable_tilt_deg the direction is one the carrier can reach and the
+  // prediction is over the reachable directions (calibration.reachable).
   Eigen::Vector3d next_best_direction = Eigen::Vector3d::Zero();
   double next_best_predicted_mg = 0.0;
+  // Whether that hold would lower the predicted error by at least SolverOptions::min_useful_gain
+  // of it: false means more poses (reachable ones, when tilt-limited) would not help.
+  bool more_poses_help = true;
   // Why the temperature terms were not estimated although the holds have temperatures (e.g. a
   // plain least-squares model over too small a span); empty otherwise.
   std::string temperature_note;

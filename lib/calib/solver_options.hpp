@@ -44,6 +44,10 @@ enum class TemperatureTerms {
 
 struct SolverOptions {
   Model model = Model::kAuto;
+  // `auto` only: with at least 9 distinct orientations, keep the cross-axis terms only when
+  // leave-one-hold-out refits say the data support them (docs/solver.md#model-selection).
+  // false: always the 9 terms (the behaviour before; for comparisons and the benchmark).
+  bool select_model = true;
   double gravity_mps2 = kStandardGravity;  // or accelcal::wgs84_gravity(lat, height)
   InputUnits units = InputUnits::kG;
   // Nominal sensitivity for InputUnits::kCounts and kRaw (counts per g). 0 = infer it from the
@@ -68,6 +72,17 @@ struct SolverOptions {
   // Holds whose corrected directions lie within this angle count as one distinct orientation
   // for the gate (revisits, or holds passed one per segment, still each give a residual).
   double distinct_angle_deg = 10.0;
+
+  // A carrier that tilts at most this far from resting level (a vehicle, a mounted box, a
+  // telescope): guidance proposes only directions within it and the predicted error is stated
+  // over them too (docs/solver.md#tilt-limited-carriers). 0: every direction is reachable.
+  double reachable_tilt_deg = 0.0;
+  // The carrier's resting up direction (corrected, sensor frame); zero: the first accepted
+  // hold's (a session starts with the carrier at rest).
+  Eigen::Vector3d reachable_up = Eigen::Vector3d::Zero();
+  // More poses help while the best next one would lower the predicted error (over the reachable
+  // directions when tilt-limited) by at least this fraction (SolveResult::more_poses_help).
+  double min_useful_gain = 0.1;
 
   int max_iterations = 100;
   // Next-best orientation: candidate directions evaluated (a Fibonacci grid on the sphere).

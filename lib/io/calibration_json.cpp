@@ -151,6 +151,25 @@ ordered_json temperature_json(const TemperatureModel& t) {
   return j;
 }
 
+ordered_json model_selection_json(const ModelSelection& m) {
+  ordered_json j;
+  j["kept"] = to_string(m.kept);
+  j["reason"] = m.reason;
+  j["folds"] = m.folds;
+  if (std::isfinite(m.loo_rms_mg_6) && std::isfinite(m.loo_rms_mg_9))
+    j["loo_rms_mg"] = {{"bias-scale", m.loo_rms_mg_6}, {"full", m.loo_rms_mg_9}};
+  return j;
+}
+
+ordered_json reachable_json(const ReachableDirections& r) {
+  ordered_json j;
+  require_finite(r.tilt_deg, "reachable.tilt_deg");
+  j["tilt_deg"] = r.tilt_deg;
+  j["up"] = vector_json(r.up, "reachable.up");
+  put_if_finite(j, "predicted_rms_error_mg", r.predicted_rms_error_mg);
+  return j;
+}
+
 ordered_json sensor_json(const SensorIdentity& s) {
   ordered_json j;
   j["kind"] = s.kind;
@@ -345,6 +364,52 @@ TemperatureModel read_temperature(const json& j, const Place& place) {
   return t;
 }
 
+ModelSelection read_model_selection(const json& j, const Place& place) {
+  json_fields::expect_object(j, place);
+  ModelSelection m;
+  const Place kept_place = place.key("kept");
+  const std::string kept = json_fields::string(json_fields::require(j, "kept", place), kept_place);
+  const auto model = model_from_string(kept);
+  if (!model || (*model != Model::kBiasScale && *model != Model::kFull))
+    kept_place.fail("expected \"bias-scale\" or \"full\", got \"" + kept + "\"");
+  m.kept = *model;
+  if (const json* r = json_fields::optional(j, "reason"))
+    m.reason = json_fields::string(*r, place.key("reason"));
+  if (const json* f = json_fields::optional(j, "folds"))
+    m.folds = static_cast<std::size_t>(json_fields::integer(*f, place.key("folds"), 0, 1 << 30));
+  if (const json* loo = json_fields::optional(j, "loo_rms_mg")) {
+    const Place lp = place.key("loo_rms_mg");
+    json_fields::expect_object(*loo, lp);
+    m.loo_rms_mg_6 = json_fields::finite_number(json_fields::require(*loo, "bias-scale", lp),
+                                                lp.key("bias-scale"));
+    m.loo_rms_mg_9 =
+        json_fields::finite_number(json_fields::require(*loo, "full", lp), lp.key("full"));
+    for (const char* key : {"bias-scale", "full"}) {
+      if ((*loo)[key].get<double>() < 0.0)
+        lp.key(key).fail("an RMS cannot be negative, got " + (*loo)[key].dump());
+    }
+  }
+  return m;
+}
+
+ReachableDirections read_reachable(const json& j, const Place& place) {
+  json_fields::expect_object(j, place);
+  ReachableDirections r;
+  r.tilt_deg =
+      json_fields::finite_number(json_fields::require(j, "tilt_deg", place), place.key("tilt_deg"));
+  if (!(r.tilt_deg > 0.0 && r.tilt_deg <= 180.0))
+    place.key("tilt_deg")
+        .fail("expected an angle in (0, 180] degrees, got " + j["tilt_deg"].dump());
+  r.up = json_fields::vector3(json_fields::require(j, "up", place), place.key("up"));
+  if (std::abs(r.up.norm() - 1.0) > 1e-6)
+    place.key("up").fail("expected a unit vector");
+  r.predicted_rms_error_mg =
+      optional_number(j, "predicted_rms_error_mg", place, std::numeric_limits<double>::infinity());
+  if (r.predicted_rms_error_mg < 0.0)
+    place.key("predicted_rms_error_mg").fail("cannot be negative");
+  return r;
+}
+
 SensorIdentity read_sensor(const json& j, const Place& place) {
   json_fields::expect_object(j, place);
   SensorIdentity s;
@@ -437,6 +502,10 @@ ordered_json calibration_to_json(const Calibration& cal) {
     j["temperature"] = temperature_json(*cal.temperature);
   if (cal.alignment)
     j["alignment"] = alignment_json(*cal.alignment);
+  if (cal.model_selection)
+    j["model_selection"] = model_selection_json(*cal.model_selection);
+  if (cal.reachable)
+    j["reachable"] = reachable_json(*cal.reachable);
   return j;
 }
 
@@ -533,6 +602,10 @@ Calibration calibration_from_json(const json& j, const std::string& source) {
   }
   if (const json* s = json_fields::optional(j, "sensor"))
     cal.sensor = read_sensor(*s, doc.key("sensor"));
+  if (const json* ms = json_fields::optional(j, "model_selection"))
+    cal.model_selection = read_model_selection(*ms, doc.key("model_selection"));
+  if (const json* r = json_fields::optional(j, "reachable"))
+    cal.reachable = read_reachable(*r, doc.key("reachable"));
   // Temperature terms change what the correction means: only version 2 has them, and a
   // version 2 file must have them (a reader that skipped them would correct wrongly).
   // Version 3 adds the alignment and leaves the temperature terms optional.

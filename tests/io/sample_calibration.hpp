@@ -47,6 +47,19 @@ inline Calibration full_calibration(double scale = 1.0) {
   c.sensor.who_am_i = 0x68;
   c.sensor.range_g = 2;
   c.sensor.source = "bench";
+  ModelSelection m;
+  m.kept = Model::kFull;
+  m.reason =
+      "cross-axis terms kept: leave-one-hold-out RMS of |a|-g 1.07 mg with them, 1.31 without";
+  m.folds = 40;
+  m.loo_rms_mg_6 = 1.31;
+  m.loo_rms_mg_9 = 1.07;
+  c.model_selection = m;
+  ReachableDirections r;
+  r.tilt_deg = 15.0;
+  r.up = Eigen::Vector3d(0.6, 0.0, 0.8);
+  r.predicted_rms_error_mg = 0.52;
+  c.reachable = r;
   return c;
 }
 

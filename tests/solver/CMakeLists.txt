@@ -10,6 +10,7 @@ add_executable(test_solver
   test_solver_recovery.cpp
   test_stored_uncertainty.cpp
   test_temperature.cpp
+  test_model_selection.cpp
   test_xsens.cpp)
 target_link_libraries(test_solver PRIVATE accelcal::calib accelcal::sim accelcal::io
                       accelcal_test_xsens accelcal_warnings GTest::gtest_main)

@@ -42,6 +42,11 @@ TEST(NextBest, SixFacesAskForATiltedPose) {
 }
 
 TEST(NextBest, FollowingTheAdviceBeatsRandomPoses) {
+  // The next-best criterion for a fixed model: auto's model selection may switch to the 6-term
+  // estimate from 9 distinct holds, and a switch moves the prediction (docs/solver.md).
+  SolverOptions o;
+  o.select_model = false;
+  const auto solve = [&o](const std::vector<Orientation>& holds) { return calib::solve(holds, o); };
   std::mt19937_64 rng(22);
   double guided_sum = 0.0, random_sum = 0.0;
   constexpr int kTrials = 5, kExtra = 5;

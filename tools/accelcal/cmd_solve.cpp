@@ -9,6 +9,7 @@
 #include "accelcal/gravity.hpp"
 #include "calib/error_metric.hpp"
 #include "calib/gyro_calibration.hpp"
+#include "calib/next_best.hpp"
 #include "calib/solver.hpp"
 #include "cmd_pipeline.hpp"
 #include "command.hpp"
@@ -39,6 +40,7 @@ struct SolveArgs {
   std::string output;  // empty: stdout
   bool quiet = false;
   bool emit_rejected = false;
+  double reachable_tilt_deg = 0.0;  // a tilt-limited carrier: 0 = every direction
   std::string truth;       // a true calibration (accelcal simulate --truth-out) to compare with
   std::string gyro_file;   // t gx gy gz, same time stamps (else the input's gyro columns)
   std::string gyro_units;  // empty: a guess
@@ -169,6 +171,18 @@ void print_summary(const calib::SolveResult& r, double gravity,
       "over all directions{}\n",
       q.residual_rms_mg, q.residual_max_mg, q.predicted_rms_error_mg,
       cal.temperature ? fmt::format(" at {:.1f} C", cal.temperature->reference_c) : "");
+  if (cal.reachable) {
+    std::cerr << fmt::format(
+        "reachable: up within {:.1f} deg of {}: predicted error {:.3f} mg rms over those "
+        "directions ({:.3f} mg over all)\n",
+        cal.reachable->tilt_deg, format_direction(cal.reachable->up),
+        cal.reachable->predicted_rms_error_mg, q.predicted_rms_error_mg);
+  }
+  if (cal.model_selection) {
+    std::cerr << fmt::format("model selection: {} terms kept ({}): {}\n",
+                             cal.model_selection->kept == Model::kFull ? 9 : 6,
+                             to_string(cal.model_selection->kept), cal.model_selection->reason);
+  }
   print_temperature(cal, at_temps);
   if (!r.temperature_note.empty())
     std::cerr << "temperature: " << r.temperature_note << '\n';
@@ -179,8 +193,10 @@ void print_summary(const calib::SolveResult& r, double gravity,
     std::cerr << '\n';
   }
   if (r.next_best_direction.squaredNorm() > 0.0) {
-    std::cerr << fmt::format("next best orientation: hold {} up -> predicted {:.3f} mg\n",
-                             format_direction(r.next_best_direction), r.next_best_predicted_mg);
+    std::cerr << fmt::format("next best orientation: hold {} up -> predicted {:.3f} mg{}{}\n",
+                             format_direction(r.next_best_direction), r.next_best_predicted_mg,
+                             cal.reachable ? " over the reachable directions" : "",
+                             r.more_poses_help ? "" : " (more poses would not help much)");
   }
   std::cerr << (r.accepted ? "accepted\n" : "rejected: " + r.reason + "\n");
 }
@@ -248,6 +264,7 @@ int run_solve(const SolveArgs& a) {
   sopt.counts_per_g = scale.counts_per_g;
   sopt.temperature = temperature;
   sopt.gravity_mps2 = local_gravity(a);
+  sopt.reachable_tilt_deg = a.reachable_tilt_deg;
   calib::SolveResult r = calib::solve(orientations, sopt);
   Calibration& cal = r.calibration;
   cal.created_utc = io::utc_timestamp();
@@ -286,6 +303,15 @@ int run_solve(const SolveArgs& a) {
         a.truth, calib::achieved_rms_error_mg(cal, truth, reference),
         cal.quality.predicted_rms_error_mg,
         cal.temperature ? fmt::format(" at {:.1f} C", reference) : "");
+    if (cal.reachable) {
+      // The reachable cap in the truth's frame: the up directions the carrier's truth points.
+      std::cerr << fmt::format(
+          "achieved error over the reachable directions: {:.3f} mg rms (predicted {:.3f} mg)\n",
+          calib::achieved_rms_error_mg(
+              cal, truth, calib::fibonacci_cap(2000, cal.reachable->up, cal.reachable->tilt_deg),
+              reference),
+          cal.reachable->predicted_rms_error_mg);
+    }
     for (double temp : a.at_temps) {
       std::cerr << fmt::format("achieved error at {:.1f} C: {:.3f} mg (predicted {:.3f} mg)\n",
                                temp, calib::achieved_rms_error_mg(cal, truth, temp),
@@ -348,6 +374,10 @@ const bool registered = register_command({
       sub.add_option("--min-hold", a->min_hold_s, "shortest hold kept, s (default 1)");
       sub.add_option("-o,--output", a->output,
                      "write the calibration to this file (atomically) instead of stdout");
+      sub.add_option("--reachable-tilt", a->reachable_tilt_deg,
+                     "a carrier that tilts at most DEG from its resting level (the first hold): "
+                     "guidance within it, the predicted error also over those directions")
+          ->check(CLI::Range(0.0, 180.0));
       sub.add_option("--truth", a->truth,
                      "a true calibration (simulate --truth-out): print the achieved error");
       sub.add_option("--gyro", a->gyro_file,

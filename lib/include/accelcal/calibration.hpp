@@ -92,6 +92,28 @@ struct TemperatureModel {
   double delta(double temp_c) const { return temp_c - reference_c; }
 };
 
+// How `auto` chose its static terms (docs/solver.md#model-selection): the 6-term form (per-axis
+// scale and offset, like bias-scale) or the 9-term form (with the cross-axis terms, like full),
+// both with the datasheet priors. Present only for calibrations solved with model `auto`.
+struct ModelSelection {
+  static constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
+
+  Model kept = Model::kFull;  // kBiasScale (6 terms) or kFull (9 terms)
+  std::string reason;         // in words, with the figures
+  std::size_t folds = 0;      // holds left out in turn (0: too few distinct orientations)
+  // Leave-one-hold-out RMS of |a| - g (mg) of each form; NaN when the folds did not run.
+  double loo_rms_mg_6 = kUnknown;
+  double loo_rms_mg_9 = kUnknown;
+};
+
+// A tilt-limited carrier (SolverOptions::reachable_tilt_deg): the directions it can point up and
+// the predicted error over them (quality.predicted_rms_error_mg stays over all directions).
+struct ReachableDirections {
+  double tilt_deg = 180.0;                        // up within this angle of `up`
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  // resting up, unit, sensor frame
+  double predicted_rms_error_mg = std::numeric_limits<double>::quiet_NaN();
+};
+
 struct Calibration {
   // Version 2 adds `temperature`, version 3 `alignment` (the carrier's frame; temperature
   // optional). A file is written with the lowest version that holds what it has, so readers
@@ -118,9 +140,11 @@ struct Calibration {
   std::vector<OrientationRecord> orientations;
   std::string created_utc;  // ISO 8601, e.g. 2026-12-12T09:30:00Z
   SensorIdentity sensor;
-  std::optional<TemperatureModel> temperature;  // absent: the correction ignores temperature
+  std::optional<TemperatureModel> temperature;    // absent: the correction ignores temperature
   // The carrier's frame (`accelctl level`): a = R M (p - b). Absent: the chip's frame.
   std::optional<CarrierAlignment> alignment;
+  std::optional<ModelSelection> model_selection;  // absent: the model was forced (not auto)
+  std::optional<ReachableDirections> reachable;   // absent: every direction reachable
 
   // a [m/s^2] = R M (p - b): at the reference temperature when there are temperature terms;
   // R is the identity without an alignment.
