@@ -77,7 +77,9 @@ SolveResult solve(const std::vector<Orientation>& orientations, const SolverOpti
   Rejection rejection = reject_outliers(std::move(holds), start, spec, needed, o);
   holds = std::move(rejection.holds);
   RobustFit robust = robust_fit(holds, std::move(rejection.estimate), spec, o);
-  if (o.model == Model::kAuto && o.select_model) {
+  // Not yet with temperature terms: pooled sessions at two temperatures lost accuracy with the
+  // 6-term estimate (tests/solver/test_pooled_solve.cpp, 0.63 against < 0.5 mg), unexplained.
+  if (o.model == Model::kAuto && o.select_model && !spec.temperature) {
     // Do the data support the cross-axis terms? (docs/solver.md#model-selection)
     const std::size_t distinct = count_distinct(robust.estimate.theta, holds, o.distinct_angle_deg);
     if (distinct >= kMinDistinctForSelection) {
