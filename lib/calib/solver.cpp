@@ -77,9 +77,15 @@ SolveResult solve(const std::vector<Orientation>& orientations, const SolverOpti
   Rejection rejection = reject_outliers(std::move(holds), start, spec, needed, o);
   holds = std::move(rejection.holds);
   RobustFit robust = robust_fit(holds, std::move(rejection.estimate), spec, o);
-  // Not yet with temperature terms: pooled sessions at two temperatures lost accuracy with the
-  // 6-term estimate (tests/solver/test_pooled_solve.cpp, 0.63 against < 0.5 mg), unexplained.
-  if (o.model == Model::kAuto && o.select_model && !spec.temperature) {
+  // Not yet with temperature terms (docs/solver.md#model-selection): the file still says so,
+  // so a user sees which form was kept and why.
+  if (o.model == Model::kAuto && o.select_model && spec.temperature) {
+    ModelSelection m;
+    m.kept = Model::kFull;
+    m.reason =
+        "not selected with temperature terms (holds with temperatures): all 9 terms estimated";
+    cal.model_selection = m;
+  } else if (o.model == Model::kAuto && o.select_model) {
     // Do the data support the cross-axis terms? (docs/solver.md#model-selection)
     const std::size_t distinct = count_distinct(robust.estimate.theta, holds, o.distinct_angle_deg);
     if (distinct >= kMinDistinctForSelection) {

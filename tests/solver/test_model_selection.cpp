@@ -148,6 +148,47 @@ TEST(ModelSelection, WeakClusteredHoldsKeepTheSixTermForm) {
   EXPECT_GE(six, 5) << "the 6-term form kept on " << six << " of 6 weak sets";
 }
 
+// On weak data auto must not do worse than the simpler model would have: on every short
+// clustered set the kept form's leave-one-direction-out error is at most the 6-term form's (the
+// rule), and auto's leave-one-hold-out error is at most the plain 6-term fit's, up to the
+// issue's margin; the folds where auto kept the 9 terms are counted and printed.
+TEST(ModelSelection, ShortClusteredHoldsNeverWorseThanTheSixTermForm) {
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    std::mt19937_64 rng(seed);
+    const std::vector<Orientation> holds = weak_holds(rng, false);
+    const SolveResult all = solve(holds);
+    ASSERT_TRUE(all.calibration.model_selection);
+    const ModelSelection& m = *all.calibration.model_selection;
+    const double kept_loo = m.kept == Model::kFull ? m.loo_rms_mg_9 : m.loo_rms_mg_6;
+    EXPECT_LE(kept_loo, m.loo_rms_mg_6) << "seed " << seed << ": " << m.reason;
+    // The check, fold by fold: which form auto kept without the hold it then predicts.
+    SolverOptions o;
+    o.next_best_candidates = 0;
+    int nine_folds = 0;
+    double ss_auto = 0.0, ss_six = 0.0;
+    for (std::size_t i = 0; i < holds.size(); ++i) {
+      std::vector<Orientation> rest = holds;
+      rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(i));
+      const SolveResult a = solve(rest, o);
+      const SolveResult six = solve(rest, with_model(o, Model::kBiasScale));
+      ASSERT_TRUE(a.accepted && six.accepted) << "seed " << seed << ", fold " << i;
+      nine_folds += a.calibration.model_selection->kept == Model::kFull ? 1 : 0;
+      const double ea = a.calibration.apply(holds[i].mean).norm() / o.gravity_mps2 - 1.0;
+      const double es = six.calibration.apply(holds[i].mean).norm() / o.gravity_mps2 - 1.0;
+      ss_auto += 1e6 * ea * ea;
+      ss_six += 1e6 * es * es;
+    }
+    const double n = static_cast<double>(holds.size());
+    const double rms_auto = std::sqrt(ss_auto / n), rms_six = std::sqrt(ss_six / n);
+    std::printf(
+        "weak seed %llu: kept %s (LOO by direction %.3f mg 9 terms, %.3f mg 6 terms); held out: "
+        "auto %.4f mg (9 terms kept in %d of %zu folds), 6-term LS %.4f mg, ratio %.3f\n",
+        static_cast<unsigned long long>(seed), to_string(m.kept), m.loo_rms_mg_9, m.loo_rms_mg_6,
+        rms_auto, nine_folds, holds.size(), rms_six, rms_auto / rms_six);
+    EXPECT_LE(rms_auto, 1.2 * rms_six) << "seed " << seed;
+  }
+}
+
 TEST(ModelSelection, RealCrossAxisTermsKeepTheNineTermForm) {
   for (std::uint64_t seed = 11; seed <= 14; ++seed) {
     std::mt19937_64 rng(seed);
@@ -178,6 +219,21 @@ TEST(ModelSelection, FewDistinctOrientationsLeaveItToThePriors) {
   EXPECT_NE(r.calibration.model_selection->reason.find("fewer than 9"), std::string::npos)
       << r.calibration.model_selection->reason;
   EXPECT_EQ(r.calibration.parameter_names.size(), 9u);
+}
+
+TEST(ModelSelection, WithTemperatureTermsTheFileSaysTheSelectionWasSkipped) {
+  std::mt19937_64 rng(7);
+  std::vector<Orientation> holds = strong_cross_axis_holds(rng, 12);
+  for (std::size_t i = 0; i < holds.size(); ++i)
+    holds[i].temp_c = 15.0 + 2.0 * static_cast<double>(i);  // 15 to 37 C
+  const SolveResult r = solve(holds);
+  ASSERT_TRUE(r.accepted) << r.reason;
+  ASSERT_TRUE(r.calibration.temperature);
+  ASSERT_TRUE(r.calibration.model_selection);
+  EXPECT_EQ(r.calibration.model_selection->kept, Model::kFull);
+  EXPECT_EQ(r.calibration.model_selection->folds, 0u);
+  EXPECT_NE(r.calibration.model_selection->reason.find("temperature"), std::string::npos)
+      << r.calibration.model_selection->reason;
 }
 
 TEST(ModelSelection, AForcedModelIsNotSelected) {
