@@ -54,10 +54,19 @@ cursor=""
 mark() { cursor=$(journalctl -n 1 -o export --no-pager | sed -n 's/^__CURSOR=//p'); }
 journal_since_mark() { journalctl -u "$unit" --after-cursor "$cursor" -o cat --no-pager; }
 expect_journal() {  # ERE: a line of accelcald's journal since the mark
-  local line
-  # Not `journalctl | grep -m1`: grep ending early would SIGPIPE journalctl (pipefail).
-  line=$(grep -E -m1 -- "$1" <<<"$(journal_since_mark)") || fail "no journal line matching '$1' since the mark"
-  echo "  journal: $line"
+  local line tries
+  # journald reads a service's stdout stream on its own schedule: the last lines of a process
+  # that was just stopped can reach the journal after systemd's own "Stopped" (seen under TCG:
+  # the old daemon's SIGTERM line came a second after the new one was running). So it waits.
+  for ((tries = 0; tries < 30; tries++)); do
+    # Not `journalctl | grep -m1`: grep ending early would SIGPIPE journalctl (pipefail).
+    if line=$(grep -E -m1 -- "$1" <<<"$(journal_since_mark)"); then
+      echo "  journal: $line"
+      return 0
+    fi
+    sleep 1
+  done
+  fail "no journal line matching '$1' since the mark (waited 30 s)"
 }
 # What the install guide says, whitespace and Markdown backticks flattened (a figure of the
 # guide that is checked must appear in it as the daemon prints it).
