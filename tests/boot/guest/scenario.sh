@@ -50,9 +50,18 @@ running_with() {
 }
 # Journal lines of accelcald since the last mark (systemd's own lines about the unit and the
 # daemon's log both carry the unit).
-cursor=""
-mark() { cursor=$(journalctl -n 1 -o export --no-pager | sed -n 's/^__CURSOR=//p'); }
-journal_since_mark() { journalctl -u "$unit" --after-cursor "$cursor" -o cat --no-pager; }
+# The mark is a time (microseconds), not a journal cursor: `--after-cursor` of `journalctl -n 1`
+# missed the old daemon's 'signal SIGTERM' line, written 0.7 s after the mark, in every run
+# (boot 1's restart step, 2026-12-21), while `-b -u` listed it.
+since=""
+mark() { since="@$(date +%s.%N | cut -c1-17)"; }
+journal_since_mark() {
+  if [[ -n $since ]]; then
+    journalctl -u "$unit" --since "$since" -o cat --no-pager
+  else
+    journalctl -b -u "$unit" -o cat --no-pager
+  fi
+}
 expect_journal() {  # ERE: a line of accelcald's journal since the mark
   local line tries
   # journald reads a service's stdout stream on its own schedule: the last lines of a process
@@ -231,7 +240,7 @@ boot2() {
   ((boots >= 2)) || fail "the journal knows $boots boot(s)"
   grep -q 'Watchdog timeout' <<<"$(journalctl -b -1 -u $unit -o cat --no-pager)" ||
     fail "the first boot's journal (watchdog) is not kept"
-  cursor=""
+  since=""
   line=$(grep -E -m1 'info: calibration: .*created' <<<"$(journalctl -b -u $unit -o cat --no-pager)") ||
     fail "no 'calibration: ... created' line at this boot"
   echo "  journal: $line"
@@ -250,7 +259,7 @@ boot2() {
   [[ $(dpkg-query -W -f='${Status} ${Version}' accelcal) == "install ok installed $UPGRADE_VERSION" ]] ||
     fail "dpkg: $(dpkg-query -W -f='${Status} ${Version}' accelcal)"
   [[ $(sha256sum "$conf" | cut -d' ' -f1) == $(cat "$res/conffile.sha256") ]] || fail "the upgrade changed $conf"
-  grep -qx 'group = "accelcal"' "$conf" && grep -qx 'line = "GPIO17"' "$conf" ||
+  grep -qE '^group = "accelcal"([[:space:]]|$)' "$conf" && grep -qx 'line = "GPIO17"' "$conf" ||
     fail "the step 4 edits are gone from $conf"
   echo "  $conf kept (the step 4 edits are there)"
   wait_for 60 "running after the upgrade" running_with "streaming, sensor ok, calibrated"
