@@ -140,7 +140,7 @@ struct Calibration {
   std::vector<OrientationRecord> orientations;
   std::string created_utc;  // ISO 8601, e.g. 2026-12-12T09:30:00Z
   SensorIdentity sensor;
-  std::optional<TemperatureModel> temperature;    // absent: the correction ignores temperature
+  std::optional<TemperatureModel> temperature;  // absent: the correction ignores temperature
   // The carrier's frame (`accelctl level`): a = R M (p - b). Absent: the chip's frame.
   std::optional<CarrierAlignment> alignment;
   std::optional<ModelSelection> model_selection;  // absent: the model was forced (not auto)
