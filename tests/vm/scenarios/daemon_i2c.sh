@@ -27,7 +27,7 @@ wait_for() {  # seconds description command...
   secs=$1 what=$2; shift 2
   n=0
   until "$@" > /dev/null 2>&1; do
-    n=$((n + 1)); [ $n -le $((secs * 5)) ] || { tail -30 $logs/daemon.log >&2; vm_fail "timed out ($secs s) waiting for $what"; }
+    n=$((n + 1)); [ $n -le $((secs * 5)) ] || { tail -30 "$logs/daemon.log" >&2; vm_fail "timed out ($secs s) waiting for $what"; }
     sleep 0.2
   done
 }
@@ -51,8 +51,8 @@ vm_i2c_stub
 vm_gpio_sim 8
 vm_button_release $button
 
-"$feeder" --bus /dev/i2c-0 --seed 11 --poses 10 --hold 3 --turn 1.5 --truth $logs/truth.json \
-  > $logs/feeder.log 2>&1 &
+"$feeder" --bus /dev/i2c-0 --seed 11 --poses 10 --hold 3 --turn 1.5 --truth "$logs/truth.json" \
+  > "$logs/feeder.log" 2>&1 &
 feeder_pid=$!
 mkdir -p /tmp/state
 cat > /tmp/accelcald.toml <<CFG
@@ -77,22 +77,22 @@ long_press_ms = 4000   # generous: guest sleeps stretch under TCG
 [gpio.led]
 line = $led
 CFG
-"$daemon" --config /tmp/accelcald.toml > $logs/daemon.log 2>&1 &
+"$daemon" --config /tmp/accelcald.toml > "$logs/daemon.log" 2>&1 &
 daemon_pid=$!
 trap 'kill $daemon_pid $feeder_pid 2>/dev/null || true' EXIT
 
 step "1. the daemon probes /dev/i2c-0 and streams to a socket client"
 wait_for 60 "the daemon's socket" test -S $sock
 wait_for 60 "sensor ok" sensor_is ok
-"$ctl" --socket $sock watch --json --count 20 > $logs/watch1.json
-python3 - $logs/watch1.json <<'PY' || vm_fail "samples from the daemon are not a 1 g sensor at rest"
+"$ctl" --socket $sock watch --json --count 20 > "$logs/watch1.json"
+python3 - "$logs/watch1.json" <<'PY' || vm_fail "samples from the daemon are not a 1 g sensor at rest"
 import json, math, sys
 s = [json.loads(l) for l in open(sys.argv[1]) if '"SAMPLE"' in l]
 m = sum(math.hypot(*o["acc"]) for o in s) / len(s)
 print(f"{len(s)} samples, mean |acc| = {m:.3f} m/s^2, calibrated = {s[-1]['calibrated']}")
 sys.exit(0 if len(s) == 20 and 9.3 < m < 10.3 else 1)
 PY
-grep -q "gpio" $logs/daemon.log && grep -i "gpio\|button" $logs/daemon.log | head -5
+grep -q "gpio" "$logs/daemon.log" && grep -i "gpio\|button" "$logs/daemon.log" | head -5
 echo "STEP 1 PASS"
 
 step "2. a button press starts a calibration; CAL_RESULT accepted, error within predicted"
@@ -100,24 +100,24 @@ step "2. a button press starts a calibration; CAL_RESULT accepted, error within 
 echo "short press (start)"
 vm_press $button 0.1
 wait_for 30 "state calibrating after the press" state_is calibrating
-"$ctl" --socket $sock --timeout 600 calibrate --attach --json > $logs/result.json 2>$logs/calibrate.err &
+"$ctl" --socket $sock --timeout 600 calibrate --attach --json > "$logs/result.json" 2>"$logs/calibrate.err" &
 calibrate_pid=$!
 echo "session running; the feeder's operator starts turning"
 kill -USR1 $feeder_pid
-wait_for 200 "the feeder's operator to hold every pose" grep -q "held all" $logs/feeder.log
+wait_for 200 "the feeder's operator to hold every pose" grep -q "held all" "$logs/feeder.log"
 # Finish with a second short press unless the session has already ended by itself.
 if state_is calibrating; then echo "short press (finish)"; vm_press $button 0.1; fi
 echo "waiting for CAL_RESULT"
-wait $calibrate_pid || { cat $logs/calibrate.err >&2; vm_fail "accelctl calibrate failed"; }
-python3 -c "import json,sys; r=json.load(open('$logs/result.json')); print('CAL_RESULT accepted =', r['accepted'], r.get('reason','')); sys.exit(0 if r['accepted'] else 1)" \
+wait $calibrate_pid || { cat "$logs/calibrate.err" >&2; vm_fail "accelctl calibrate failed"; }
+python3 -c "import json,sys; r=json.load(open(sys.argv[1])); print('CAL_RESULT accepted =', r['accepted'], r.get('reason','')); sys.exit(0 if r['accepted'] else 1)" "$logs/result.json" \
   || vm_fail "CAL_RESULT not accepted"
-python3 "$check" $logs/result.json $logs/truth.json || vm_fail "corrected error not within the predicted error"
+python3 "$check" "$logs/result.json" "$logs/truth.json" || vm_fail "corrected error not within the predicted error"
 wait_for 30 "streaming after the session" state_is streaming
 echo "STEP 2 PASS"
 
 step "3. the sensor vanishes mid-stream, is reported lost, and comes back reconfigured"
-if rmmod i2c-stub 2>$logs/rmmod.err; then vm_fail "rmmod i2c-stub succeeded with the bus open"; fi
-echo "rmmod while the daemon holds /dev/i2c-0: $(cat $logs/rmmod.err)"
+if rmmod i2c-stub 2>"$logs/rmmod.err"; then vm_fail "rmmod i2c-stub succeeded with the bus open"; fi
+echo "rmmod while the daemon holds /dev/i2c-0: $(cat "$logs/rmmod.err")"
 resets_before=$(status_field sensor_resets)
 kill -USR2 $feeder_pid
 wait_for 60 "sensor reported lost" sensor_is lost
@@ -126,8 +126,8 @@ kill -USR2 $feeder_pid
 wait_for 60 "sensor ok again" sensor_is ok
 resets_after=$(status_field sensor_resets)
 [ "$resets_after" -gt "$resets_before" ] || vm_fail "sensor_resets $resets_before -> $resets_after: not reconfigured"
-"$ctl" --socket $sock watch --json --count 10 > $logs/watch3.json
-[ "$(grep -c '"SAMPLE"' $logs/watch3.json)" = 10 ] || vm_fail "samples did not resume"
+"$ctl" --socket $sock watch --json --count 10 > "$logs/watch3.json"
+[ "$(grep -c '"SAMPLE"' "$logs/watch3.json")" = 10 ] || vm_fail "samples did not resume"
 echo "sensor_resets $resets_before -> $resets_after; streaming again"
 echo "STEP 3 PASS"
 
@@ -140,7 +140,7 @@ vm_press $button 5
 wait_for 30 "streaming after the long press" state_is streaming
 after=$(stored_calibration)
 [ "$before" = "$after" ] || vm_fail "the stored calibration changed after a cancel"
-grep -i "cancel" $logs/daemon.log | tail -2 || true
+grep -i "cancel" "$logs/daemon.log" | tail -2 || true
 echo "STEP 4 PASS"
 
 kill -TERM $daemon_pid
