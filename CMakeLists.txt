@@ -49,6 +49,28 @@ if(ACCELCAL_WERROR)
   target_compile_options(accelcal_warnings INTERFACE -Werror)
 endif()
 
+# Sanitizer build (tools/ci/sanitizers.sh): e.g. address,undefined. Every target is instrumented
+# (at -O1, frames kept) except those with the property ACCELCAL_UNINSTRUMENTED (lib/calib: the
+# Ceres solver, the slowest code to compile, twice as slow again under ASan), built with the
+# plain build's flags plus the instrumented code's choice of Eigen allocator (below).
+set(ACCELCAL_SANITIZE "" CACHE STRING "Sanitizers to build with (-fsanitize=...); empty: none")
+if(ACCELCAL_SANITIZE)
+  set(_accelcal_instrumented "$<NOT:$<BOOL:$<TARGET_PROPERTY:ACCELCAL_UNINSTRUMENTED>>>")
+  add_compile_options("$<${_accelcal_instrumented}:-fsanitize=${ACCELCAL_SANITIZE}>"
+                      "$<${_accelcal_instrumented}:-fno-sanitize-recover=undefined>"
+                      "$<${_accelcal_instrumented}:-fno-omit-frame-pointer>"
+                      "$<${_accelcal_instrumented}:-O1>")
+  # Eigen allocates through its own aligned malloc (the offset stored before the block) when
+  # __SANITIZE_ADDRESS__ is defined and through plain malloc otherwise: an uninstrumented target
+  # must use the same allocator, or a matrix it allocates is freed wrongly by instrumented code
+  # (ASan: heap-buffer-overflow in Eigen::internal::handmade_aligned_free).
+  if(ACCELCAL_SANITIZE MATCHES "address")
+    add_compile_options(
+      "$<$<BOOL:$<TARGET_PROPERTY:ACCELCAL_UNINSTRUMENTED>>:-DEIGEN_MALLOC_ALREADY_ALIGNED=0>")
+  endif()
+  add_link_options(-fsanitize=${ACCELCAL_SANITIZE})
+endif()
+
 # Where the optional shared reference data (../shared/data) lives; tests skip without it.
 set(ACCELCAL_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Directory holding reference recordings (xsens/); tests skip where it is absent")

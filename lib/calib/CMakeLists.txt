@@ -24,4 +24,8 @@ add_library(accelcal::calib ALIAS accelcal_calib)
 target_include_directories(accelcal_calib PUBLIC ${PROJECT_SOURCE_DIR}/lib)
 target_link_libraries(accelcal_calib PUBLIC accelcal::core Eigen3::Eigen Ceres::ceres
                       PRIVATE fmt::fmt accelcal_warnings)
-set_target_properties(accelcal_calib PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# Not instrumented in a sanitizer build (ACCELCAL_SANITIZE, root CMakeLists.txt): pure
+# computation over Eigen/Ceres that reads no file and no socket, and whose instrumented build
+# would be most of the sanitizer stage's time (docs/security.md).
+set_target_properties(accelcal_calib PROPERTIES POSITION_INDEPENDENT_CODE ON
+                      ACCELCAL_UNINSTRUMENTED ON)

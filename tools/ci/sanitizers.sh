@@ -13,12 +13,11 @@ launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 start=$SECONDS
 mkdir -p "$build"
-# -O1: sanitizer builds are slow enough to compile; frames kept for readable reports.
+# ACCELCAL_SANITIZE (root CMakeLists.txt): every target at -O1 with frames kept, except
+# lib/calib (the Ceres solver), built uninstrumented (RelWithDebInfo flags, Eigen's allocator as
+# under ASan): instrumenting it too doubled the cost of the slowest compiles (docs/security.md).
 cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DACCELCAL_WERROR=ON \
-  "${launcher[@]}" -DACCELCAL_BUILD_BENCHMARKS=OFF \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" \
-  -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
-  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+  "${launcher[@]}" -DACCELCAL_BUILD_BENCHMARKS=OFF -DACCELCAL_SANITIZE=address,undefined \
   >"$build/configure.log" 2>&1 || { cat "$build/configure.log"; exit 1; }
 nice cmake --build "$build" -j"${ACCELCAL_JOBS:-2}" \
   --target accelcald accelctl test_daemon test_daemon_units
