@@ -108,9 +108,13 @@ TEST(DaemonLevel, LevelFindsTheMountingAndTheLevelCarrierReadsZero) {
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("level cleared"), std::string::npos) << r.out;
   EXPECT_FALSE(io::load_calibration(daemon.state_dir() / "calibration.json").alignment);
-  const auto cleared = tilt_sample(watcher, 300);
-  ASSERT_TRUE(cleared);
-  EXPECT_NEAR(*cleared->roll_deg, kMountRollDeg, 0.05);
+  // The watcher's socket still holds the samples sent while accelctl ran, levelled ones: more
+  // than 300 when accelctl is slow (under ASan). The chip's frame must show the mounting again.
+  const auto cleared = wait_for<protocol::Sample>(watcher, 20s, [](const protocol::Sample& s) {
+    return s.roll_deg && std::abs(*s.roll_deg - kMountRollDeg) < 0.05;
+  });
+  ASSERT_TRUE(cleared) << "the roll did not return to the mounting after level --clear";
+  EXPECT_NEAR(*cleared->pitch_deg, kMountPitchDeg, 0.05);
   r = run_program({ACCELCTL_PATH, "--socket", sock, "level", "--clear"}, kCombinedOutput);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.out.find("nothing to clear"), std::string::npos) << r.out;

@@ -214,7 +214,6 @@ TEST_F(ServerTest, AcceptOutOfFdsBacksOffLogsOnceAndServesTheWaitingClientsLater
     // Back-off 50, 100, 200, 400 ms: about 5 calls in a second, not one per loop turn.
     EXPECT_GE(server().stats().accept_failures, 1u);
     EXPECT_LE(server().stats().accept_failures, 8u);
-    EXPECT_EQ(log.lines_with("cannot accept new clients"), 1) << log.text();
     EXPECT_EQ(server().client_count(), 1);
     // The connected client is served during the episode.
     connected.send_line("?STATUS;\n");
@@ -223,6 +222,11 @@ TEST_F(ServerTest, AcceptOutOfFdsBacksOffLogsOnceAndServesTheWaitingClientsLater
         [&] { return (reply = connected.read_until<protocol::ErrorMessage>(5ms)).has_value(); }));
     EXPECT_EQ(reply->message, "served");
   }
+  // Logged once in the episode (read before the loop runs again, so still the episode's log).
+  // Not read inside it: UBSan's first check of a stream's vptr there (the istringstream of
+  // lines_with) probes memory through a pipe(), which fails without a free fd and is reported
+  // as "invalid vptr" (tools/ci/sanitizers.sh).
+  EXPECT_EQ(log.lines_with("cannot accept new clients"), 1) << log.text();
   // Fds are free again: the waiting clients are accepted and greeted within the longest pause.
   const auto until = std::chrono::steady_clock::now() + 5s;
   while (server().client_count() < 4 && std::chrono::steady_clock::now() < until)
