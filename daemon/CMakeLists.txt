@@ -19,6 +19,7 @@ add_library(accelcald_core STATIC
   server.cpp
   session.cpp
   session_clock.cpp
+  session_solver.cpp
   sim_sensor.cpp
   socket_batch.cpp
   solver_worker.cpp

@@ -83,13 +83,13 @@ Daemon::Daemon(Config config, DaemonOptions options)
     if (sensor_ && sensor_->simulated())
       sensor_->simulated()->guidance(up, n);
   };
-  hooks.store = [this](const Calibration& solved) {
+  hooks.store = [this](const Calibration& solved, const std::optional<GyroCalibration>& gyro) {
     // A new calibration of the same chip keeps the carrier's frame: the mounting did not
     // change, and the solver's frame is the chip's own (its x axis and xy plane) every time.
     Calibration cal = solved;
     if (!cal.alignment && calibration_ && calibration_->alignment)
       cal.alignment = calibration_->alignment;
-    return store(cal);
+    return store(cal, gyro);
   };
   hooks.holds = [this](const std::vector<Orientation>& fresh,
                        const std::vector<calib::KeptHoldVerdict>& verdicts) {
@@ -98,6 +98,7 @@ Daemon::Daemon(Config config, DaemonOptions options)
   solver_ = std::make_unique<SolverWorker>(loop_);
   session_ = std::make_unique<Session>(config_.calibration, config_.gravity(), std::move(hooks),
                                        session_clock_, *solver_);
+  session_->set_gyro(config_.sensor.gyro);  // the sensor's settings hold until a restart
 
   load_stored_calibration();
   load_kept_holds();
@@ -304,9 +305,20 @@ void Daemon::use_calibration(std::optional<Calibration> cal) {
   session_->set_calibrated(calibration_.has_value());
 }
 
-std::string Daemon::store(const Calibration& cal) {
+std::string Daemon::store(const Calibration& cal, const std::optional<GyroCalibration>& gyro) {
   try {
-    store_->replace(cal, io::QualityGate::kPassed);
+    if (gyro) {
+      store_->replace(cal, *gyro, io::QualityGate::kPassed);
+    } else {
+      const io::ReplaceOutcome outcome = store_->replace(cal, io::QualityGate::kPassed);
+      if (outcome.gyro_kept)
+        spdlog::info("calibration: the stored gyro calibration is kept (not solved this session)");
+      if (!outcome.gyro_dropped.empty())
+        report(
+            fmt::format("the stored gyro calibration could not be kept ({}); it stays in the "
+                        "history",
+                        outcome.gyro_dropped));
+    }
   } catch (const Error& e) {
     return e.what();
   }
@@ -361,7 +373,19 @@ protocol::Message Daemon::restore(std::uint64_t number, const std::string& sourc
 
 void Daemon::on_sample(const sensor::RawSample& raw, std::int64_t t_mono_ns) {
   const Sample s = sensor::to_sample(raw);  // nominal g
-  session_->push(s);
+  // Samples the driver lost just before this one (its sequence jumped).
+  const std::uint64_t lost = have_sample_ && raw.seq > last_seq_ + 1 ? raw.seq - last_seq_ - 1 : 0;
+  last_seq_ = raw.seq;
+  std::optional<Eigen::Vector3d> gyro_counts;
+  if (raw.has_gyro && config_.sensor.gyro)
+    gyro_counts = Eigen::Vector3d(raw.gyro_counts[0], raw.gyro_counts[1], raw.gyro_counts[2]);
+  if (gyro_counts) {
+    const GyroReading reading{*gyro_counts * (gyro_rad_s_per_count_ * 180.0 / std::numbers::pi),
+                              lost};
+    session_->push(s, &reading);
+  } else {
+    session_->push(s);
+  }
   if (config_.health.enabled && session_->state() == SessionState::kStreaming) {
     if (const auto report = health_.push(s))
       on_health(*report, t_mono_ns);
@@ -384,8 +408,8 @@ void Daemon::on_sample(const sensor::RawSample& raw, std::int64_t t_mono_ns) {
   }
   out.raw_g = protocol::Vector3{s.v.x(), s.v.y(), s.v.z()};
   out.temp_c = s.temp_c;
-  if (raw.has_gyro && config_.sensor.gyro) {
-    const Eigen::Vector3d counts(raw.gyro_counts[0], raw.gyro_counts[1], raw.gyro_counts[2]);
+  if (gyro_counts) {
+    const Eigen::Vector3d& counts = *gyro_counts;
     const Eigen::Vector3d nominal = counts * gyro_rad_s_per_count_;
     Eigen::Vector3d w = nominal;
     if (gyro_calibration_) {
@@ -533,7 +557,7 @@ void Daemon::request_level(std::optional<ClientId> client, const protocol::Level
     if (!calibration_->alignment)
       return refuse("no alignment stored, nothing to clear");
     const LevelOutcome outcome = apply_level(*calibration_, request, {}, "");
-    if (const std::string error = store(*outcome.calibration); !error.empty())
+    if (const std::string error = store(*outcome.calibration, std::nullopt); !error.empty())
       return refuse("cannot store: " + error);
     const std::string text = "level cleared: acceleration is published in the chip's frame";
     if (client)
@@ -567,7 +591,7 @@ void Daemon::step_level_capture(double t_s) {
         apply_level(*calibration_, capture.request, *mean, io::utc_timestamp());
     if (!outcome.calibration)
       return end_level_capture(outcome.refusal);
-    if (const std::string error = store(*outcome.calibration); !error.empty())
+    if (const std::string error = store(*outcome.calibration, std::nullopt); !error.empty())
       return end_level_capture("cannot store: " + error);
     const MountAngles m = mount_angles(calibration_->alignment->rotation);
     const std::string text = "level stored: " + describe_alignment(*calibration_->alignment) +

@@ -55,7 +55,8 @@ class Daemon {
   void on_health(const calib::HealthReport& report, std::int64_t t_mono_ns);
   void on_sensor_health(SensorHealth health, const std::string& message);
   void on_command(ClientId client, const protocol::Command& command);
-  std::string store(const Calibration& cal);
+  // With the gyro's calibration when the session solved it; nullopt keeps the stored one.
+  std::string store(const Calibration& cal, const std::optional<GyroCalibration>& gyro);
   // ?LEVEL; and the button's long press while streaming (`client` unset). Carried out at once
   // (clear) or when the carrier has held still for [calibration] level_still_s; refused with
   // the reason.
@@ -86,6 +87,7 @@ class Daemon {
   // The stored calibration's `gyro` object, when it has one in units the daemon reads.
   std::optional<GyroCalibration> gyro_calibration_;
   double gyro_rad_s_per_count_ = 0.0;  // nominal, at [sensor] gyro_range_dps
+  std::uint64_t last_seq_ = 0;         // of the latest sample (lost ones: a jump)
   // Outside sessions: |a| against g over still windows (docs/detector.md#health).
   calib::HealthMonitor health_;
   std::optional<protocol::Health> health_report_;  // the latest check (STATUS, HEALTH)

@@ -8,6 +8,7 @@
 
 #include "accelcal/error.hpp"
 #include "io/calibration_json.hpp"
+#include "io/gyro_calibration_json.hpp"
 #include "io/utc_time.hpp"
 
 namespace accelcal::daemon {
@@ -118,6 +119,15 @@ ControlOutcome Session::start(std::string_view /*source*/) {
   last_hold_fraction_ = -1.0;
   was_still_ = false;
   transient_.reset();
+  gyro_.reset();
+  gyro_off_.clear();
+  gyro_losses_.clear();
+  gyro_last_hold_end_ = 0;
+  gyro_next_number_ = 0;
+  if (record_gyro_) {
+    gyro_.emplace();
+    gyro_->options.units = GyroUnits::kDegPerS;
+  }
   timeout_timer_->arm(std::chrono::nanoseconds(static_cast<std::int64_t>(config_.timeout_s * 1e9)));
   set_state(SessionState::kCalibrating);
   if (hooks_.started)
@@ -126,7 +136,7 @@ ControlOutcome Session::start(std::string_view /*source*/) {
   return {true, "calibration started: hold the sensor still in one orientation after another"};
 }
 
-void Session::push(const Sample& sample) {
+void Session::push(const Sample& sample, const GyroReading* gyro) {
   if (state_ != SessionState::kCalibrating)
     return;
   if (!have_start_t_) {
@@ -134,6 +144,8 @@ void Session::push(const Sample& sample) {
     have_start_t_ = true;
   }
   last_t_s_ = sample.t_s;
+  if (gyro_)
+    record_gyro(sample, gyro);  // before the detector: the same index in both streams
   if (auto segment = detector_->push(sample))
     on_segment(*segment);
   if (state_ != SessionState::kCalibrating)
@@ -158,7 +170,54 @@ void Session::push(const Sample& sample) {
   }
 }
 
+void Session::record_gyro(const Sample& sample, const GyroReading* gyro) {
+  if (gyro == nullptr) {
+    stop_gyro("a sample came without the gyro's reading");
+    return;
+  }
+  // The detector skips these without counting them; so does the stream, keeping its indices.
+  if (!std::isfinite(sample.t_s) || !sample.v.allFinite() ||
+      (!gyro_->t_s.empty() && !(sample.t_s > gyro_->t_s.back())))
+    return;
+  if (gyro_->t_s.size() >= kMaxGyroSamples) {
+    stop_gyro(fmt::format("the session passed {} samples, the most kept for it", kMaxGyroSamples));
+    return;
+  }
+  if (gyro->lost_before > 0)
+    gyro_losses_.push_back(gyro_->t_s.size());
+  gyro_next_number_ += gyro->lost_before;
+  gyro_->sample_number.push_back(gyro_next_number_++);
+  gyro_->t_s.push_back(sample.t_s);
+  gyro_->rates.push_back(gyro->rate_dps);
+}
+
+void Session::stop_gyro(const std::string& why) {
+  gyro_.reset();
+  gyro_losses_.clear();
+  gyro_off_ = why;
+  notice("gyro", why + ": this session calibrates the accelerometer only");
+}
+
+void Session::add_gyro_hold(const Segment& segment) {
+  if (!gyro_)
+    return;
+  // Samples lost between the previous hold's end and this hold's start fell in the turn.
+  const std::size_t first = static_cast<std::size_t>(segment.first_index);
+  std::size_t lost = 0;
+  for (const std::size_t at : gyro_losses_)
+    lost += at > gyro_last_hold_end_ && at <= first ? 1 : 0;
+  gyro_->holds.push_back(segment);
+  gyro_->lost_before.push_back(lost);
+  gyro_last_hold_end_ = first + segment.count;
+  if (lost > 0 && gyro_->holds.size() > 1) {
+    notice("gyro", fmt::format("samples were lost during the turn to hold {} (a FIFO overflow, {} "
+                               "time(s)): the gyro solve leaves that turn out",
+                               gyro_->holds.size(), lost));
+  }
+}
+
 void Session::on_segment(const Segment& segment) {
+  add_gyro_hold(segment);
   const std::size_t before = set_->size();
   const bool is_new = set_->add(segment);
   solve_set_->add(segment);
@@ -188,6 +247,10 @@ void Session::submit(bool final) {
   job.orientations = solve_set_->accepted();
   job.kept = kept_;
   job.options = solver_options();
+  if (final && gyro_) {
+    job.gyro = std::move(*gyro_);  // the session records nothing more
+    gyro_.reset();
+  }
   wanted_job_ = job.id;
   resolve_pending_ = false;
   worker_.submit(std::move(job));
@@ -208,7 +271,7 @@ void Session::on_solved(SolveOutcome outcome) {
   }
   spdlog::debug("solved {} orientations in {:.3f} s", outcome.orientations, outcome.seconds);
   if (outcome.final) {
-    conclude(*outcome.result, outcome.kept);
+    conclude(*outcome.result, outcome.kept, &outcome);
     return;
   }
   latest_ = *outcome.result;
@@ -240,6 +303,7 @@ ControlOutcome Session::finish(std::string_view source, const std::string& why) 
   if (state_ != SessionState::kCalibrating)  // the timer or the session itself, a moment late
     return {false, fmt::format("refused: no calibration is running ({})", to_string(state_))};
   if (auto segment = detector_->flush()) {
+    add_gyro_hold(*segment);
     set_->add(*segment);
     solve_set_->add(*segment);
   }
@@ -256,8 +320,10 @@ ControlOutcome Session::finish(std::string_view source, const std::string& why) 
   }
   set_state(SessionState::kSolving);
   publish(progress_base("solving"));
-  if (latest_ && solved_orientations_ == have && !resolve_pending_ && !worker_.busy()) {
-    conclude(*latest_, latest_kept_);  // the running result already covers every orientation
+  if (latest_ && solved_orientations_ == have && !resolve_pending_ && !worker_.busy() && !gyro_) {
+    // The running result already covers every orientation (with the gyro, the final job has
+    // the rate stream to solve).
+    conclude(*latest_, latest_kept_, nullptr);
   } else {
     submit(true);
   }
@@ -276,7 +342,8 @@ ControlOutcome Session::cancel(std::string_view /*source*/, const std::string& w
 }
 
 void Session::conclude(const calib::SolveResult& result,
-                       const std::vector<calib::KeptHoldVerdict>& kept) {
+                       const std::vector<calib::KeptHoldVerdict>& kept,
+                       const SolveOutcome* gyro_outcome) {
   Calibration cal = result.calibration;
   cal.created_utc = io::utc_timestamp();
   cal.sensor = identity_;
@@ -295,8 +362,32 @@ void Session::conclude(const calib::SolveResult& result,
   else if (reason.empty() && !(predicted <= config_.max_predicted_error_mg))
     reason = fmt::format("predicted error {:.2f} mg exceeds max_predicted_error_mg {:.2f}",
                          predicted, config_.max_predicted_error_mg);
+  // The gyro, when the session recorded it: stored with the accelerometer only if accepted;
+  // otherwise the stored gyro calibration (if any) is kept, and the result says why.
+  std::optional<GyroCalibration> gyro;
+  std::string gyro_text;
+  if (gyro_outcome && gyro_outcome->gyro && gyro_outcome->gyro->accepted) {
+    gyro = gyro_outcome->gyro->calibration;
+    try {
+      json["gyro"] = io::gyro_calibration_to_json(*gyro);
+      const GyroQuality& q = gyro->quality;
+      gyro_text = fmt::format("; gyro {:.3f} deg rms over {} turns (uncalibrated {:.2f} deg)",
+                              q.residual_rms_deg, q.pairs, q.uncalibrated_rms_deg);
+    } catch (const Error& e) {
+      gyro.reset();
+      gyro_text = fmt::format("; gyro not calibrated ({})", e.what());
+    }
+  } else if (gyro_outcome && gyro_outcome->gyro) {
+    gyro_text = "; gyro not calibrated (" + gyro_outcome->gyro->reason + ")";
+  } else if (gyro_outcome && !gyro_outcome->gyro_error.empty()) {
+    gyro_text = "; gyro not calibrated (" + gyro_outcome->gyro_error + ")";
+  } else if (!gyro_off_.empty()) {
+    gyro_text = "; gyro not calibrated (" + gyro_off_ + ")";
+  }
+  if (!gyro_text.empty() && !gyro)
+    gyro_text += ": the stored gyro calibration, if any, is kept";
   if (reason.empty()) {
-    const std::string store_error = hooks_.store ? hooks_.store(cal) : std::string();
+    const std::string store_error = hooks_.store ? hooks_.store(cal, gyro) : std::string();
     if (!store_error.empty())
       reason = "could not store the calibration: " + store_error;
   }
@@ -335,7 +426,8 @@ void Session::conclude(const calib::SolveResult& result,
     hooks_.holds(good, verdicts);
   }
   end(protocol::CalResult{accepted,
-                          accepted ? fmt::format("stored; predicted error {:.2f} mg", predicted)
+                          accepted ? fmt::format("stored; predicted error {:.2f} mg{}", predicted,
+                                                 gyro_text)
                                    : "rejected: " + reason + "; the stored calibration is kept",
                           json},
       accepted);
@@ -344,6 +436,8 @@ void Session::conclude(const calib::SolveResult& result,
 void Session::end(protocol::CalResult result, bool success) {
   spdlog::info("calibration {}: {}", result.accepted ? "accepted" : "not accepted", result.reason);
   detector_.reset();
+  gyro_.reset();  // its memory too
+  gyro_losses_.clear();
   set_state(SessionState::kStreaming);
   transient_ = success ? Indicator::kSuccess : Indicator::kFailure;
   indicator_timer_->arm(kTransientIndication);

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "accelcal/calibration.hpp"
+#include "accelcal/gyro_calibration.hpp"
 #include "accelcal/sample.hpp"
 #include "calib/orientation_set.hpp"
 #include "calib/static_detector.hpp"
@@ -31,6 +32,14 @@
 
 namespace accelcal::daemon {
 
+// The gyro's reading beside an accelerometer sample, for the session's gyro solve.
+struct GyroReading {
+  // deg/s at the nominal sensitivity of the chip's range: the calibration made from it then
+  // stays valid at another range (the chip's trim differs by far less than a range's factor).
+  Eigen::Vector3d rate_dps = Eigen::Vector3d::Zero();
+  std::uint64_t lost_before = 0;  // samples the sensor reported lost just before this one
+};
+
 struct SessionHooks {
   std::function<void(const protocol::CalProgress&)> progress;  // to watchers
   std::function<void(const protocol::CalResult&)> result;      // to watchers
@@ -39,8 +48,10 @@ struct SessionHooks {
   std::function<void()> ended;
   // The next-best direction after `orientations` distinct ones (guided simulated operator).
   std::function<void(const Eigen::Vector3d& up, std::size_t orientations)> guidance;
-  // Makes an accepted calibration the stored one; returns what went wrong (empty: stored).
-  std::function<std::string(const Calibration&)> store;
+  // Makes an accepted calibration the stored one, with the gyro's when the session solved it
+  // (nullopt: the stored gyro calibration, if any, is kept); returns what went wrong (empty:
+  // stored).
+  std::function<std::string(const Calibration&, const std::optional<GyroCalibration>&)> store;
   // After a stored calibration: the session's accepted holds (`fresh`) and the verdict on each
   // kept hold it was given (set_kept_holds), so the daemon keeps the fresh ones and the used.
   std::function<void(const std::vector<Orientation>& fresh,
@@ -62,9 +73,13 @@ class Session final : public SessionControl {
   // Holds kept from earlier sessions (oldest first): the next session solves with those still
   // consistent with its own (calib::solve_pooled).
   void set_kept_holds(std::vector<Orientation> kept) { kept_ = std::move(kept); }
+  // Sessions record the gyro and solve it with the accelerometer at their end (true), or not.
+  // Takes effect at the next session.
+  void set_gyro(bool record) { record_gyro_ = record; }
 
-  // The sample path: one reading in nominal g. O(1) unless it ends a hold.
-  void push(const Sample& sample);
+  // The sample path: one reading in nominal g, and the gyro's beside it when the sensor reads
+  // it. O(1) (amortised) unless it ends a hold.
+  void push(const Sample& sample, const GyroReading* gyro = nullptr);
 
   // SessionControl
   ControlOutcome request(ControlAction action, std::string_view source) override;
@@ -82,7 +97,8 @@ class Session final : public SessionControl {
   void on_segment(const Segment& segment);
   void submit(bool final);
   void on_solved(SolveOutcome outcome);
-  void conclude(const calib::SolveResult& result, const std::vector<calib::KeptHoldVerdict>& kept);
+  void conclude(const calib::SolveResult& result, const std::vector<calib::KeptHoldVerdict>& kept,
+                const SolveOutcome* gyro_outcome);
   void end(protocol::CalResult result, bool success);
   void publish(protocol::CalProgress progress);
   protocol::CalProgress progress_base(const char* event) const;
@@ -90,6 +106,9 @@ class Session final : public SessionControl {
   void update_indicator();
   void notice(std::string_view source, const std::string& message);
   calib::SolverOptions solver_options() const;
+  void record_gyro(const Sample& sample, const GyroReading* gyro);
+  void stop_gyro(const std::string& why);
+  void add_gyro_hold(const Segment& segment);
 
   CalibrationConfig config_;
   double gravity_mps2_;
@@ -119,6 +138,16 @@ class Session final : public SessionControl {
   std::vector<calib::KeptHoldVerdict> latest_kept_;  // latest_'s verdicts on kept_
   std::vector<Orientation> kept_;
   std::optional<protocol::CalProgress> last_progress_;
+  // The gyro: the rate stream since the session began and its holds (sent with the final job).
+  // Bounded by kMaxGyroSamples (38 MB: 20 minutes at 1 kHz); a longer session solves the
+  // accelerometer only and says so.
+  static constexpr std::size_t kMaxGyroSamples = 1'200'000;
+  bool record_gyro_ = false;
+  std::optional<GyroJob> gyro_;           // recording in this session (reset: not, or stopped)
+  std::string gyro_off_;                  // why this session stopped recording it
+  std::vector<std::size_t> gyro_losses_;  // stream indices preceded by lost samples
+  std::size_t gyro_last_hold_end_ = 0;    // stream index after the latest hold
+  std::uint64_t gyro_next_number_ = 0;    // the next sample's number on the chip's clock
   double last_hold_report_t_s_ = -1e9;
   double last_hold_fraction_ = -1.0;
   bool was_still_ = false;

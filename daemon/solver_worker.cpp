@@ -1,7 +1,6 @@
 #include "daemon/solver_worker.hpp"
 
 #include <chrono>
-#include <exception>
 
 namespace accelcal::daemon {
 
@@ -66,18 +65,8 @@ void SolverWorker::run() {
       queued_.reset();
       running_job_ = true;
     }
-    SolveOutcome outcome;
-    outcome.id = job.id;
-    outcome.final = job.final;
-    outcome.orientations = job.orientations.size();
     const auto t0 = std::chrono::steady_clock::now();
-    try {
-      calib::PooledSolve pooled = calib::solve_pooled(job.orientations, job.kept, job.options);
-      outcome.result = std::move(pooled.result);
-      outcome.kept = std::move(pooled.kept);
-    } catch (const std::exception& e) {
-      outcome.error = e.what();
-    }
+    SolveOutcome outcome = run_solve_job(std::move(job));
     outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     {
       std::lock_guard lock(mutex_);

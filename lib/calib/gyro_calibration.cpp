@@ -286,9 +286,6 @@ GyroHold make_gyro_hold(std::span<const Sample> acc, std::size_t first, std::siz
   if (first > last || last >= acc.size())
     throw Error("make_gyro_hold",
                 fmt::format("samples {}..{} outside the stream of {}", first, last, acc.size()));
-  GyroHold h;
-  h.first = first;
-  h.last = last;
   const Eigen::Vector3d origin = acc[first].v;
   Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum2 = Eigen::Vector3d::Zero();
   double temp_sum = 0.0;
@@ -304,16 +301,30 @@ GyroHold make_gyro_hold(std::span<const Sample> acc, std::size_t first, std::siz
   }
   const double n = static_cast<double>(last - first + 1);
   const Eigen::Vector3d mean_d = sum / n;
-  const Eigen::Vector3d var =
-      n > 1.0 ? Eigen::Vector3d((sum2 - n * mean_d.cwiseProduct(mean_d)) / (n - 1.0))
-              : Eigen::Vector3d::Zero();
-  const Eigen::Vector3d a = acc_cal.apply(origin + mean_d);
+  Segment s;
+  s.first_index = first;
+  s.count = last - first + 1;
+  s.mean = origin + mean_d;
+  s.variance = n > 1.0 ? Eigen::Vector3d((sum2 - n * mean_d.cwiseProduct(mean_d)) / (n - 1.0))
+                       : Eigen::Vector3d::Zero();
+  if (temps > 0)
+    s.temp_c = temp_sum / static_cast<double>(temps);
+  return make_gyro_hold(s, acc_cal);
+}
+
+GyroHold make_gyro_hold(const Segment& segment, const Calibration& acc_cal) {
+  if (segment.count == 0)
+    throw Error("make_gyro_hold", "a hold of no samples");
+  GyroHold h;
+  h.first = static_cast<std::size_t>(segment.first_index);
+  h.last = h.first + segment.count - 1;
+  const Eigen::Vector3d a = acc_cal.apply(segment.mean);
   h.up = a.normalized();
   // Noise of the mean, carried through M, as an angle per tangent axis.
-  const Eigen::Matrix3d cov = acc_cal.matrix * var.asDiagonal() * acc_cal.matrix.transpose() / n;
+  const Eigen::Matrix3d cov = acc_cal.matrix * segment.variance.asDiagonal() *
+                              acc_cal.matrix.transpose() / static_cast<double>(segment.count);
   h.up_std_rad = std::sqrt(cov.trace() / 3.0) / a.norm();
-  if (temps > 0)
-    h.temp_c = temp_sum / static_cast<double>(temps);
+  h.temp_c = segment.temp_c;
   return h;
 }
 
@@ -392,7 +403,13 @@ GyroSolveResult solve_gyro(std::span<const double> t, std::span<const Eigen::Vec
     p.from = k;
     p.to = k + 1;
     const double gap = largest_gap(t, holds[k].last, holds[k + 1].first);
-    if (period > 0.0 && gap > o.max_gap_periods * period) {
+    if (holds[k + 1].lost_before > 0) {
+      p.rejected = true;
+      p.reason = fmt::format(
+          "a gap of {} lost sample(s) in the turn (a FIFO overflow the sensor reported): the "
+          "turn cannot be integrated",
+          holds[k + 1].lost_before);
+    } else if (period > 0.0 && gap > o.max_gap_periods * period) {
       p.rejected = true;
       p.reason = fmt::format(
           "the motion has a gap of {:.3f} s ({:.0f} sample periods): samples "

@@ -18,6 +18,7 @@
 #include "accelcal/calibration.hpp"
 #include "accelcal/gyro_calibration.hpp"
 #include "accelcal/sample.hpp"
+#include "accelcal/segment.hpp"
 
 namespace accelcal::calib {
 
@@ -30,6 +31,10 @@ struct GyroHold {
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   double up_std_rad = 1e-4;
   double temp_c = std::numeric_limits<double>::quiet_NaN();
+  // Samples the sensor reported lost (a FIFO overflow) in the motion that ends at this hold:
+  // that turn is rejected even where its time stamps show no gap (one lost sample is only two
+  // periods apart).
+  std::size_t lost_before = 0;
 };
 
 struct GyroSolverOptions {
@@ -78,6 +83,9 @@ GyroSolveResult solve_gyro(std::span<const double> t_s, std::span<const Eigen::V
 // samples' variance, its mean temperature. Throws accelcal::Error for a range outside `acc`.
 GyroHold make_gyro_hold(std::span<const Sample> acc, std::size_t first, std::size_t last,
                         const Calibration& acc_cal);
+// The same from a still segment's moments, for a caller that did not keep the samples (the
+// daemon's session): samples [first_index, first_index + count - 1] of its stream.
+GyroHold make_gyro_hold(const Segment& segment, const Calibration& acc_cal);
 
 // The angle (degrees) between hold `to`'s gravity direction and hold `from`'s carried by the
 // rates integrated with `cal` over the motion between them.

@@ -13,6 +13,7 @@
 #include "io/calibration_file.hpp"
 #include "io/calibration_json.hpp"
 #include "io/format_error.hpp"
+#include "io/gyro_calibration_json.hpp"
 #include "io/input_limits.hpp"
 #include "io/utc_time.hpp"
 #include "io/whole_file.hpp"
@@ -117,12 +118,46 @@ StoreLoadResult CalibrationStore::load() {
   }
 }
 
-void CalibrationStore::replace(const Calibration& cal, QualityGate gate) {
+namespace {
+
+void require_gate(QualityGate gate, const fs::path& current) {
   if (gate != QualityGate::kPassed) {
-    throw Error(current_path().string(),
+    throw Error(current.string(),
                 "refusing to store a calibration that did not pass the quality gate");
   }
-  const std::string text = calibration_to_text(cal);  // may throw before anything changes
+}
+
+}  // namespace
+
+ReplaceOutcome CalibrationStore::replace(const Calibration& cal, QualityGate gate) {
+  require_gate(gate, current_path());
+  nlohmann::ordered_json doc = calibration_to_json(cal);  // may throw before anything changes
+  ReplaceOutcome outcome;
+  std::error_code ec;
+  if (fs::is_regular_file(current_path(), ec)) {
+    try {
+      if (auto gyro = load_gyro_object(current_path())) {
+        doc["gyro"] = std::move(*gyro);
+        outcome.gyro_kept = true;
+      }
+    } catch (const Error& e) {
+      // The replaced file stays in the history, its gyro object with it.
+      outcome.gyro_dropped = e.what();
+    }
+  }
+  install(json_to_text(doc));
+  return outcome;
+}
+
+void CalibrationStore::replace(const Calibration& cal, const GyroCalibration& gyro,
+                               QualityGate gate) {
+  require_gate(gate, current_path());
+  nlohmann::ordered_json doc = calibration_to_json(cal);
+  doc["gyro"] = gyro_calibration_to_json(gyro);
+  install(json_to_text(doc));
+}
+
+void CalibrationStore::install(const std::string& text) {
   const fs::path current = current_path();
   std::error_code ec;
   if (fs::exists(current, ec)) {
@@ -207,9 +242,12 @@ Calibration CalibrationStore::restore(std::size_t number) {
     throw Error(history_dir().string(), "no history entry " + std::to_string(number) +
                                             " (there are " + std::to_string(files.size()) + ")");
   }
-  Calibration cal = load_calibration(files[number - 1]);
-  // It passed the gate when it was first stored.
-  replace(cal, QualityGate::kPassed);
+  const fs::path& entry = files[number - 1];
+  // Validated whole (the calibration and its gyro object, if any), then installed byte for
+  // byte: it passed the gate when it was first stored, and comes back as it was.
+  Calibration cal = load_calibration(entry);
+  load_gyro_calibration(entry);
+  install(read_whole_file(entry.string(), kMaxCalibrationFileBytes));
   return cal;
 }
 

@@ -12,6 +12,7 @@
 
 #include "accelcal/calibration.hpp"
 #include "accelcal/calibration_summary.hpp"
+#include "accelcal/gyro_calibration.hpp"
 
 namespace accelcal::io {
 
@@ -22,6 +23,12 @@ struct StoreLoadResult {
   std::optional<Calibration> calibration;  // nullopt: nothing stored, or the stored file was bad
   std::string error;                       // non-empty when the stored file was bad
   std::filesystem::path moved_aside_to;    // where the bad file now is
+};
+
+// What replace() did with the `gyro` object of the file it replaced.
+struct ReplaceOutcome {
+  bool gyro_kept = false;    // carried over into the new file unchanged
+  std::string gyro_dropped;  // why it could not be carried over (unreadable); empty otherwise
 };
 
 struct HistoryEntry {
@@ -58,13 +65,18 @@ class CalibrationStore {
   // entries beyond keep_previous are deleted). Refuses (accelcal::Error) a calibration the
   // caller did not pass through the quality gate. Atomic: on failure the current file is
   // untouched.
-  void replace(const Calibration& cal, QualityGate gate);
+  // The file's `gyro` object is the one thing an accelerometer session does not solve: this
+  // form carries the replaced file's over unchanged (a session without the gyro must not erase
+  // a gyro calibration the user stored), the other writes `gyro` (both solved together).
+  ReplaceOutcome replace(const Calibration& cal, QualityGate gate);
+  void replace(const Calibration& cal, const GyroCalibration& gyro, QualityGate gate);
 
   // Previous calibrations, most recent first.
   std::vector<HistoryEntry> history() const;
 
-  // Makes history entry `number` (1-based, as history() numbers them) the calibration in use;
-  // the current one goes to the history, so a restore can itself be undone. Throws
+  // Makes history entry `number` (1-based, as history() numbers them) the calibration in use,
+  // with its own `gyro` object or none, as it was stored; the current one goes to the history,
+  // so a restore can itself be undone. Throws
   // accelcal::Error for a number that does not exist, io::FormatError for a bad entry.
   Calibration restore(std::size_t number);
 
@@ -72,6 +84,8 @@ class CalibrationStore {
   std::filesystem::path history_dir() const { return directory_ / "history"; }
   std::vector<std::filesystem::path> history_files() const;  // most recent first
   void prune_history() const;
+  // The history link, the atomic write and the pruning of every replace.
+  void install(const std::string& text);
   void renumber_history(const std::vector<std::filesystem::path>& files) const;
 
   std::filesystem::path directory_;

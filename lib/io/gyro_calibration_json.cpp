@@ -121,4 +121,15 @@ std::optional<GyroCalibration> load_gyro_calibration(const std::filesystem::path
   return gyro_calibration_from_json(*gyro, path.string());
 }
 
+std::optional<nlohmann::ordered_json> load_gyro_object(const std::filesystem::path& path) {
+  const std::string text = read_whole_file(path.string(), kMaxCalibrationFileBytes);
+  const json j = json_fields::parse_document(text, path.string());  // names line:column
+  const json* gyro = j.is_object() ? json_fields::optional(j, "gyro") : nullptr;
+  if (gyro == nullptr)
+    return std::nullopt;
+  gyro_calibration_from_json(*gyro, path.string());
+  // Parsed once more, keeping the fields' order; the text was read once, so it is the same.
+  return nlohmann::ordered_json::parse(text).at("gyro");
+}
+
 }  // namespace accelcal::io

@@ -22,4 +22,9 @@ GyroCalibration gyro_calibration_from_json(const nlohmann::json& j, const std::s
 // accelcal::SystemError when the file cannot be read, io::FormatError for bad content.
 std::optional<GyroCalibration> load_gyro_calibration(const std::filesystem::path& path);
 
+// The `gyro` object of a calibration file exactly as written (every field, in its order), once
+// validated as load_gyro_calibration does; nullopt when the file has none. For carrying a gyro
+// calibration from one file into the next unchanged. Throws as load_gyro_calibration.
+std::optional<nlohmann::ordered_json> load_gyro_object(const std::filesystem::path& path);
+
 }  // namespace accelcal::io

@@ -10,6 +10,7 @@
 #include <numbers>
 #include <string>
 
+#include "common/files.hpp"
 #include "daemon_process.hpp"
 #include "io/calibration_json.hpp"
 #include "io/gyro_calibration_json.hpp"
@@ -109,6 +110,72 @@ TEST(DaemonGyro, WithoutTheGyroKeySamplesHaveNoGyroFields) {
   const Means m = watch_means(daemon);
   EXPECT_EQ(m.with_gyro, 0);
   EXPECT_EQ(m.with_raw, 0);
+}
+
+// Issue 14 item 4: a session with the gyro on calibrates it from the operator's turns (the
+// simulator knows the truth), stores it with the accelerometer, and serves it; a later session
+// without the gyro keeps that gyro object (CalibrationStore::replace used to drop it).
+std::string session_config(const std::filesystem::path& dir, bool gyro) {
+  std::string config = gyro ? gyro_config(dir) : fast_sim_config(dir);
+  config.replace(config.find("[sim]\n"), 6, "[sim]\nposes = 12\n");
+  config.replace(config.find("[calibration]\n"), 14, "[calibration]\nmax_orientations = 10\n");
+  return config;
+}
+
+protocol::CalResult run_session(DaemonProcess& daemon) {
+  EXPECT_TRUE(daemon.wait_ready()) << daemon.log();
+  auto c = daemon.connect();
+  c.send_line("?WATCH={\"enable\":true};\n");
+  c.send_line("?CALIBRATE;\n");
+  const auto result = wait_for<protocol::CalResult>(c, 120s);
+  EXPECT_TRUE(result) << daemon.log();
+  return result.value_or(protocol::CalResult{});
+}
+
+TEST(DaemonGyro, ASessionCalibratesTheGyroAndALaterOneWithoutItKeepsIt) {
+  const GyroCalibration truth = sim::random_mpu6050_gyro_error(7);  // fast_sim_config's seed
+  TempDir dir;
+  const std::filesystem::path file = dir.path() / "state" / "calibration.json";
+  nlohmann::ordered_json first_gyro;
+  {
+    DaemonProcess daemon{dir.path(), session_config(dir.path(), true)};
+    const protocol::CalResult result = run_session(daemon);
+    ASSERT_TRUE(result.accepted) << result.reason << daemon.log();
+    EXPECT_NE(result.reason.find("; gyro "), std::string::npos) << result.reason;
+    ASSERT_TRUE(result.calibration.contains("gyro")) << result.reason;
+    const auto stored = io::load_gyro_calibration(file);
+    ASSERT_TRUE(stored.has_value());
+    EXPECT_EQ(stored->input_units, GyroUnits::kDegPerS);
+    // The issue's targets (0.1 %, 0.01 deg/s) at 100 Hz, the guided operator, 10 orientations.
+    // Seen: 4.2-4.7e-4 and 0.0003-0.0006 deg/s; with the samples timed by their stamps instead
+    // of the chip's clock (session_solver.cpp), 4.3e-3.
+    const double matrix_error = (stored->matrix - truth.matrix).cwiseAbs().maxCoeff() / kDeg;
+    const double bias_error = (stored->bias - truth.bias).cwiseAbs().maxCoeff();
+    EXPECT_LT(matrix_error, 1e-3);
+    EXPECT_LT(bias_error, 0.01);
+    const auto quality = result.calibration["gyro"]["quality"];
+    std::printf(
+        "daemon session gyro: matrix error %.2e, bias error %.5f deg/s, %d turns, "
+        "%.4f deg rms\n",
+        matrix_error, bias_error, quality.value("pairs", -1),
+        quality.value("residual_rms_deg", -1.0));
+    // Served from now on: the still sensor's corrected rate is zero.
+    const Means m = watch_means(daemon);
+    ASSERT_EQ(m.with_gyro, kSamples);
+    for (int axis = 0; axis < 3; ++axis)
+      EXPECT_NEAR(m.gyro[axis], 0.0, 0.02 * kDeg) << "axis " << axis;
+    first_gyro = nlohmann::ordered_json::parse(test::slurp(file)).at("gyro");
+  }
+  {
+    DaemonProcess daemon{dir.path(), session_config(dir.path(), false)};
+    const protocol::CalResult result = run_session(daemon);
+    ASSERT_TRUE(result.accepted) << result.reason << daemon.log();
+    EXPECT_EQ(result.reason.find("gyro"), std::string::npos) << result.reason;
+    const auto doc = nlohmann::ordered_json::parse(test::slurp(file));
+    ASSERT_TRUE(doc.contains("gyro")) << "a session without the gyro erased it";
+    EXPECT_EQ(doc.at("gyro"), first_gyro);
+    EXPECT_NE(daemon.log().find("the stored gyro calibration is kept"), std::string::npos);
+  }
 }
 
 }  // namespace

@@ -10,10 +10,13 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "sim/gyro_model.hpp"
 #include "sim/simulated_accelerometer.hpp"
 
 namespace accelcal::daemon {
@@ -86,11 +89,7 @@ class ManualSolver final : public SessionSolver {
   // Hands the session the outcome of `job` (e.g. one it discarded: the running job's result
   // still comes back from the real worker).
   void deliver(const SolveJob& job, const std::function<void(SolveOutcome&)>& spoil = {}) {
-    SolveOutcome outcome;
-    outcome.id = job.id;
-    outcome.final = job.final;
-    outcome.orientations = job.orientations.size();
-    outcome.result = calib::solve(job.orientations, job.options);
+    SolveOutcome outcome = run_solve_job(job);  // what the daemon's worker thread runs
     if (spoil)
       spoil(outcome);
     handler_(std::move(outcome));
@@ -119,8 +118,9 @@ struct SessionRig {
     hooks.progress = [this](const protocol::CalProgress& p) { progress_.push_back(p); };
     hooks.result = [this](const protocol::CalResult& r) { results_.push_back(r); };
     hooks.state_changed = [this](SessionState s) { states_.push_back(s); };
-    hooks.store = [this](const Calibration& c) {
+    hooks.store = [this](const Calibration& c, const std::optional<GyroCalibration>& g) {
       stored_.push_back(c);
+      stored_gyro_.push_back(g);
       return store_error_;
     };
     session_.emplace(config_, 9.80665, std::move(hooks), clock_, solver_);
@@ -131,8 +131,21 @@ struct SessionRig {
   // of samples).
   void hold_orientations(std::size_t n) {
     for (int i = 0; i < 20000 && session_->orientations() < n; ++i)
-      session_->push(acc_.next());
+      push_one();
     ASSERT_EQ(session_->orientations(), n);
+  }
+  // One sample, with the simulated gyro's reading of the operator's true rate when gyro_ is set
+  // (and `lose_next_` samples reported lost before it).
+  void push_one() {
+    const Sample s = acc_.next();
+    if (!gyro_) {
+      session_->push(s);
+      return;
+    }
+    GyroReading reading;
+    reading.rate_dps = gyro_->measure_dps(acc_.op().angular_rate_rad_s(s.t_s), 0.01, gyro_rng_);
+    reading.lost_before = std::exchange(lose_next_, 0);
+    session_->push(s, &reading);
   }
   // A session in `state`: calibrating with 4 orientations, or solving them (final job held).
   void enter(SessionState state) {
@@ -159,10 +172,14 @@ struct SessionRig {
   sim::SimulatedAccelerometer acc_{sim::Operator(sixteen_poses()),
                                    sim::SensorModel(sim::random_mpu6050_error(5))};
   std::optional<Session> session_;
+  std::optional<sim::GyroModel> gyro_;
+  sim::Random gyro_rng_{17};
+  std::uint64_t lose_next_ = 0;
   std::vector<protocol::CalProgress> progress_;
   std::vector<protocol::CalResult> results_;
   std::vector<SessionState> states_;
   std::vector<Calibration> stored_;
+  std::vector<std::optional<GyroCalibration>> stored_gyro_;
   std::vector<Indicator> indicators_;
   std::string store_error_;
 };
@@ -316,6 +333,131 @@ TEST(Session, AStoreThatFailsKeepsTheStoredCalibrationAndSaysWhy) {
   ASSERT_EQ(r.results_.size(), 1u);
   EXPECT_FALSE(r.results_[0].accepted);
   EXPECT_NE(r.results_[0].reason.find("disk full"), std::string::npos) << r.results_[0].reason;
+}
+
+// Issue 14 item 4: with the gyro on, the session keeps the rate stream and its holds, the final
+// job solves the gyro in the accelerometer result's frame, and both are stored together.
+struct GyroFigures {
+  double matrix_error = 0.0;  // max |M_est - M_true| / (pi/180): relative to the nominal scale
+  double bias_error_dps = 0.0;
+};
+
+GyroFigures compare(const GyroCalibration& solved, const GyroCalibration& truth) {
+  const double nominal = std::numbers::pi / 180.0;
+  return {(solved.matrix - truth.matrix).cwiseAbs().maxCoeff() / nominal,
+          (solved.bias - truth.bias).cwiseAbs().maxCoeff()};
+}
+
+// A session of 12 orientations with the gyro; `lose_in_turn` samples are reported lost in the
+// turn from the 4th orientation to the 5th.
+void run_gyro_session(SessionRig& r, std::uint64_t lose_in_turn = 0) {
+  r.gyro_.emplace(sim::random_mpu6050_gyro_error(3));
+  r.session_->set_gyro(true);
+  ASSERT_TRUE(r.session_->request(ControlAction::kStart, "test").accepted);
+  for (std::size_t n = 1; n <= 12; ++n) {
+    if (n == 5 && lose_in_turn > 0) {
+      // Hold 4 was announced when the motion after it began: a moment into that turn.
+      for (int i = 0; i < 10; ++i)
+        r.push_one();
+      r.lose_next_ = lose_in_turn;
+    }
+    r.hold_orientations(n);
+    r.solver_.complete();
+  }
+  ASSERT_TRUE(r.session_->request(ControlAction::kFinish, "test").accepted);
+  // With the gyro the final job always runs: it carries the rate stream.
+  ASSERT_EQ(r.session_->state(), SessionState::kSolving);
+  ASSERT_TRUE(r.solver_.job().has_value());
+  const SolveJob& job = *r.solver_.job();
+  ASSERT_TRUE(job.final);
+  ASSERT_TRUE(job.gyro.has_value());
+  EXPECT_EQ(job.gyro->t_s.size(), r.acc_.index());  // every sample since the start
+  EXPECT_EQ(job.gyro->rates.size(), job.gyro->t_s.size());
+  EXPECT_GE(job.gyro->holds.size(), 12u);  // every hold, revisits too
+  EXPECT_EQ(job.gyro->lost_before.size(), job.gyro->holds.size());
+  for (std::size_t k = 1; k < job.gyro->holds.size(); ++k)
+    EXPECT_GT(job.gyro->holds[k].first_index, job.gyro->holds[k - 1].first_index);
+  ASSERT_TRUE(r.solver_.complete());
+}
+
+TEST(Session, WithTheGyroItSolvesAndStoresTheGyroBesideTheAccelerometer) {
+  SessionRig r;
+  run_gyro_session(r);
+  ASSERT_EQ(r.results_.size(), 1u);
+  ASSERT_TRUE(r.results_[0].accepted) << r.results_[0].reason;
+  EXPECT_NE(r.results_[0].reason.find("gyro"), std::string::npos) << r.results_[0].reason;
+  ASSERT_EQ(r.stored_gyro_.size(), 1u);
+  ASSERT_TRUE(r.stored_gyro_[0].has_value());
+  const GyroCalibration& g = *r.stored_gyro_[0];
+  EXPECT_EQ(g.input_units, GyroUnits::kDegPerS);
+  // The simulated operator's own rates, 100 Hz, 12 poses on a table (the issue's targets are
+  // 1e-3 and 0.01 deg/s; the offline solve reaches them at 200 Hz and 1 kHz).
+  const GyroFigures f = compare(g, r.gyro_->truth());
+  EXPECT_LT(f.matrix_error, 2e-3);
+  EXPECT_LT(f.bias_error_dps, 0.01);
+  std::printf("session gyro: matrix error %.2e, bias error %.5f deg/s, %zu turns, %.4f deg rms\n",
+              f.matrix_error, f.bias_error_dps, g.quality.pairs, g.quality.residual_rms_deg);
+  // CAL_RESULT carries it too.
+  ASSERT_TRUE(r.results_[0].calibration.contains("gyro"));
+  EXPECT_EQ(r.results_[0].calibration["gyro"]["input_units"], "deg/s");
+  EXPECT_TRUE(std::none_of(g.pairs.begin(), g.pairs.end(), [](const auto& p) {
+    return p.reject_reason.find("FIFO") != std::string::npos;
+  }));
+}
+
+TEST(Session, SamplesLostInATurnDropThatTurnFromTheGyroSolveWithANotice) {
+  SessionRig r;
+  run_gyro_session(r, 3);
+  ASSERT_EQ(r.results_.size(), 1u);
+  ASSERT_TRUE(r.results_[0].accepted) << r.results_[0].reason;
+  const auto notices = r.notices();
+  const auto lost = std::count_if(notices.begin(), notices.end(), [](const std::string& n) {
+    return n.find("samples were lost during the turn") != std::string::npos;
+  });
+  EXPECT_EQ(lost, 1) << ::testing::PrintToString(notices);
+  ASSERT_TRUE(r.stored_gyro_.at(0).has_value());
+  const GyroCalibration& g = *r.stored_gyro_[0];
+  const auto dropped = std::count_if(g.pairs.begin(), g.pairs.end(), [](const auto& p) {
+    return p.rejected && p.reject_reason.find("FIFO overflow") != std::string::npos;
+  });
+  EXPECT_EQ(dropped, 1);
+  // The session and the other turns are unharmed.
+  EXPECT_LT(compare(g, r.gyro_->truth()).matrix_error, 3e-3);
+}
+
+TEST(Session, WithoutTheGyroNothingIsRecordedAndTheStoredGyroIsKept) {
+  SessionRig r;
+  r.enter(SessionState::kSolving);
+  EXPECT_FALSE(r.solver_.job()->gyro.has_value());
+  ASSERT_TRUE(r.solver_.complete([](SolveOutcome& o) {
+    o.result->accepted = true;
+    o.result->calibration.quality.predicted_rms_error_mg = 1.0;
+  }));
+  ASSERT_EQ(r.stored_gyro_.size(), 1u);
+  EXPECT_FALSE(r.stored_gyro_[0].has_value());  // the daemon keeps the stored gyro object
+}
+
+TEST(Session, ASampleWithoutTheGyroStopsItsRecordingNotTheSession) {
+  SessionRig r;
+  r.session_->set_gyro(true);
+  ASSERT_TRUE(r.session_->request(ControlAction::kStart, "test").accepted);
+  r.hold_orientations(4);  // no gyro readings come with these
+  const auto notices = r.notices();
+  ASSERT_FALSE(notices.empty());
+  EXPECT_NE(notices.back().find("without the gyro"), std::string::npos) << notices.back();
+  ASSERT_TRUE(r.session_->request(ControlAction::kFinish, "test").accepted);
+  if (r.solver_.job()) {
+    EXPECT_FALSE(r.solver_.job()->gyro.has_value());
+    r.solver_.complete([](SolveOutcome& o) {
+      o.result->accepted = true;
+      o.result->calibration.quality.predicted_rms_error_mg = 1.0;
+    });
+  }
+  ASSERT_EQ(r.results_.size(), 1u);
+  EXPECT_TRUE(r.results_[0].accepted) << r.results_[0].reason;
+  EXPECT_NE(r.results_[0].reason.find("gyro not calibrated"), std::string::npos)
+      << r.results_[0].reason;
+  EXPECT_FALSE(r.stored_gyro_.at(0).has_value());
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include "io/calibration_json.hpp"
 #include "io/calibration_store.hpp"
 #include "io/format_error.hpp"
+#include "io/gyro_calibration_json.hpp"
 #include "sample_calibration.hpp"
 
 namespace accelcal::io {
@@ -15,6 +16,22 @@ Calibration numbered(int n) {
   Calibration c = testing::full_calibration(1.0 + n * 0.001);
   c.quality.predicted_rms_error_mg = n;
   return c;
+}
+
+// A gyro calibration with more than the reader uses (quality, a pair), so "unchanged" can fail.
+GyroCalibration gyro_numbered(int n) {
+  GyroCalibration g;
+  g.input_units = GyroUnits::kCounts;
+  g.matrix = Eigen::Matrix3d::Identity() * (1.0 + n * 0.01) / 65.5;
+  g.matrix(0, 1) = 0.001 * n;
+  g.bias = Eigen::Vector3d(10.0 * n, -20.0, 30.0);
+  g.quality.residual_rms_deg = 0.1 * n;
+  g.quality.pairs = 7;
+  return g;
+}
+
+nlohmann::ordered_json gyro_object_of(const std::filesystem::path& file) {
+  return nlohmann::ordered_json::parse(test::slurp(file)).value("gyro", nlohmann::ordered_json());
 }
 
 TEST(CalibrationStore, EmptyStoreLoadsNothingAndNoError) {
@@ -111,6 +128,68 @@ TEST(CalibrationStore, StoredFileWithANumberNoDoubleHoldsIsMovedAside) {
   EXPECT_NE(r.error.find("number overflow"), std::string::npos) << r.error;
   EXPECT_FALSE(std::filesystem::exists(store.current_path()));
   EXPECT_EQ(test::slurp(r.moved_aside_to), text);
+}
+
+// Issue 14: a session that solves the accelerometer only (gyro off, or its gyro solve
+// rejected) must not erase the gyro calibration the file holds.
+TEST(CalibrationStore, AnAccelerometerOnlyReplaceCarriesTheGyroObjectOverUnchanged) {
+  test::TempDir dir;
+  CalibrationStore store(dir.path());
+  store.replace(numbered(1), gyro_numbered(1), QualityGate::kPassed);
+  const nlohmann::ordered_json written = gyro_object_of(store.current_path());
+  ASSERT_TRUE(written.is_object());
+  EXPECT_EQ(load_gyro_calibration(store.current_path())->matrix, gyro_numbered(1).matrix);
+  EXPECT_EQ(written.at("quality").at("residual_rms_deg").get<double>(), 0.1);
+
+  const ReplaceOutcome outcome = store.replace(numbered(2), QualityGate::kPassed);
+  EXPECT_TRUE(outcome.gyro_kept);
+  EXPECT_TRUE(outcome.gyro_dropped.empty()) << outcome.gyro_dropped;
+  EXPECT_EQ(store.load().calibration->quality.predicted_rms_error_mg, 2.0);
+  EXPECT_EQ(gyro_object_of(store.current_path()), written);  // every field, in its order
+  // A gyro solved with the accelerometer replaces it.
+  store.replace(numbered(3), gyro_numbered(3), QualityGate::kPassed);
+  EXPECT_EQ(load_gyro_calibration(store.current_path())->bias, gyro_numbered(3).bias);
+  EXPECT_EQ(store.history().size(), 2u);
+}
+
+TEST(CalibrationStore, AReplaceOfAFileWithoutGyroWritesNone) {
+  test::TempDir dir;
+  CalibrationStore store(dir.path());
+  EXPECT_FALSE(store.replace(numbered(1), QualityGate::kPassed).gyro_kept);  // nothing stored
+  EXPECT_FALSE(store.replace(numbered(2), QualityGate::kPassed).gyro_kept);
+  EXPECT_FALSE(gyro_object_of(store.current_path()).is_object());
+  EXPECT_FALSE(load_gyro_calibration(store.current_path()).has_value());
+}
+
+TEST(CalibrationStore, RestoreBringsBackTheEntryWithItsOwnGyroOrNone) {
+  test::TempDir dir;
+  CalibrationStore store(dir.path());
+  store.replace(numbered(1), QualityGate::kPassed);                    // no gyro
+  store.replace(numbered(2), gyro_numbered(2), QualityGate::kPassed);  // history: 1
+  const std::string with_gyro = test::slurp(store.current_path());
+  store.replace(numbered(3), gyro_numbered(3), QualityGate::kPassed);  // history: 2, 1
+  store.restore(1);  // numbered(2) with gyro_numbered(2), byte for byte
+  EXPECT_EQ(test::slurp(store.current_path()), with_gyro);
+  store.restore(3);  // numbered(1): no gyro, though the one it replaces has one
+  EXPECT_EQ(store.load().calibration->quality.predicted_rms_error_mg, 1.0);
+  EXPECT_FALSE(load_gyro_calibration(store.current_path()).has_value());
+}
+
+TEST(CalibrationStore, AnUnreadableGyroObjectIsNotCarriedOverAndStaysInTheHistory) {
+  test::TempDir dir;
+  CalibrationStore store(dir.path());
+  nlohmann::ordered_json doc = calibration_to_json(numbered(1));
+  doc["gyro"] = gyro_calibration_to_json(gyro_numbered(1));
+  doc["gyro"]["matrix"] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};  // singular
+  const std::string bad = json_to_text(doc);
+  test::spit(store.current_path(), bad);
+  const ReplaceOutcome outcome = store.replace(numbered(2), QualityGate::kPassed);
+  EXPECT_FALSE(outcome.gyro_kept);
+  EXPECT_NE(outcome.gyro_dropped.find("'gyro'"), std::string::npos) << outcome.gyro_dropped;
+  EXPECT_NE(outcome.gyro_dropped.find("singular"), std::string::npos) << outcome.gyro_dropped;
+  EXPECT_FALSE(gyro_object_of(store.current_path()).is_object());
+  ASSERT_EQ(store.history().size(), 1u);
+  EXPECT_EQ(test::slurp(store.history()[0].path), bad);
 }
 
 }  // namespace
