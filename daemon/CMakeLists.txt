@@ -17,6 +17,7 @@ add_library(accelcald_core STATIC
   peer_access.cpp
   sensor_input.cpp
   server.cpp
+  service_refiner.cpp
   session.cpp
   session_clock.cpp
   session_solver.cpp

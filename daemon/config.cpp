@@ -254,6 +254,9 @@ void read_health(const Config& c, const toml::table* t, HealthConfig& s) {
   TableReader r(c, t, "health");
   r.read("enabled", s.enabled);
   r.read_range("window_s", s.window_s, 1.0, 3600.0);
+  r.read("refine", s.refine);
+  r.read_range("refine_temp_bucket_c", s.refine_temp_bucket_c, 1.0, 50.0);
+  r.read_range("refine_min_improvement", s.refine_min_improvement, 0.0, 0.9);
   r.read_range("degraded_sigmas", s.degraded_sigmas, 1.0, 100.0);
   r.read_range("recalibrate_sigmas", s.recalibrate_sigmas, 1.0, 100.0);
   if (s.recalibrate_sigmas < s.degraded_sigmas) {

@@ -108,6 +108,12 @@ struct HealthConfig {
   double recalibrate_sigmas = 6.0;       // beyond this many ...
   int recalibrate_windows = 3;           // ... in this many checks in a row: recalibrate
   double max_predicted_error_mg = 10.0;  // a prediction above it at this temperature: degraded
+  // In-service refinement (docs/detector.md#in-service-refinement): still windows that add a
+  // direction or a temperature bucket are kept, and a re-solve replaces the stored calibration
+  // when it predicts refine_min_improvement less where the sensor now is.
+  bool refine = true;
+  double refine_temp_bucket_c = 5.0;
+  double refine_min_improvement = 0.1;
 };
 
 struct SocketConfig {

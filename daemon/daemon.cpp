@@ -37,6 +37,15 @@ calib::HealthOptions health_options(const HealthConfig& c) {
   return o;
 }
 
+calib::RefineOptions refine_options(const Config& c) {
+  calib::RefineOptions o;
+  o.distinct_angle_deg = c.calibration.distinct_angle_deg;
+  o.temp_bucket_c = c.health.refine_temp_bucket_c;
+  o.min_improvement = c.health.refine_min_improvement;
+  o.max_predicted_error_mg = c.calibration.max_predicted_error_mg;
+  return o;
+}
+
 }  // namespace
 
 Daemon::Daemon(Config config, DaemonOptions options)
@@ -69,6 +78,8 @@ Daemon::Daemon(Config config, DaemonOptions options)
     systemd::notify_status(state_summary());
   };
   hooks.started = [this] {
+    if (refiner_)
+      refiner_->discard();  // the session decides the next calibration now
     if (level_capture_)
       end_level_capture("a calibration started");
     if (sensor_ && sensor_->simulated())
@@ -99,6 +110,24 @@ Daemon::Daemon(Config config, DaemonOptions options)
   session_ = std::make_unique<Session>(config_.calibration, config_.gravity(), std::move(hooks),
                                        session_clock_, *solver_);
   session_->set_gyro(config_.sensor.gyro);  // the sensor's settings hold until a restart
+  refine_solver_ = std::make_unique<SolverWorker>(loop_);
+  RefinerHooks refine_hooks;
+  refine_hooks.kept = [this] {
+    std::vector<Orientation> kept;
+    for (const auto& k : kept_holds_)
+      kept.push_back(k.hold);
+    return kept;
+  };
+  refine_hooks.keep = [this](const Orientation& hold) { return keep_service_hold(hold); };
+  refine_hooks.current = [this]() -> const Calibration* {
+    return calibration_ ? &*calibration_ : nullptr;
+  };
+  refine_hooks.store = [this](const Calibration& refined, const std::string& why) {
+    return store_refined(refined, why);
+  };
+  refiner_ = std::make_unique<ServiceRefiner>(
+      refine_options(config_), session_solver_options(config_.calibration, config_.gravity()),
+      *refine_solver_, std::move(refine_hooks));
 
   load_stored_calibration();
   load_kept_holds();
@@ -177,6 +206,8 @@ void Daemon::reload() {
     server_->update_limits(next.socket);  // first: an unknown group changes nothing
     spdlog::set_level(spdlog::level::from_str(next.logging.level));
     session_->configure(next.calibration, next.gravity());
+    refiner_->configure(refine_options(next),
+                        session_solver_options(next.calibration, next.gravity()));
     const bool moved = next.calibration.state_directory != config_.calibration.state_directory;
     if (moved) {
       store_.emplace(next.calibration.state_directory,
@@ -272,6 +303,33 @@ void Daemon::keep_holds(const std::vector<Orientation>& fresh,
     return;
   }
   load_kept_holds();
+}
+
+std::string Daemon::keep_service_hold(const Orientation& hold) {
+  if (!std::isfinite(hold.temp_c))
+    return "the window has no temperature";
+  std::vector<io::KeptHold> next = kept_holds_;
+  next.push_back(io::KeptHold{hold, io::utc_timestamp()});
+  try {
+    hold_store_->save(next);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  load_kept_holds();
+  return {};
+}
+
+std::string Daemon::store_refined(const Calibration& refined, const std::string& why) {
+  Calibration cal = refined;
+  cal.created_utc = io::utc_timestamp();
+  cal.sensor = sensor_->identity();
+  if (!cal.alignment && calibration_ && calibration_->alignment)
+    cal.alignment = calibration_->alignment;  // the carrier's frame, as a session keeps it
+  if (std::string error = store(cal, std::nullopt); !error.empty())
+    return error;
+  report("calibration refined in service: " + why +
+         "; the one it replaced is history entry 1 (?RESTORE to undo)");
+  return {};
 }
 
 void Daemon::load_gyro_calibration() {
@@ -464,6 +522,8 @@ void Daemon::on_health(const calib::HealthReport& r, std::int64_t t_mono_ns) {
       spdlog::warn("health: {}: {}", h.verdict, h.why);
   }
   server_->broadcast(h);
+  if (config_.health.refine)
+    refiner_->on_window(r);
 }
 
 void Daemon::on_sensor_health(SensorHealth health, const std::string& message) {

@@ -19,6 +19,7 @@
 #include "daemon/loop_sources.hpp"
 #include "daemon/sensor_input.hpp"
 #include "daemon/server.hpp"
+#include "daemon/service_refiner.hpp"
 #include "daemon/session.hpp"
 #include "daemon/session_clock.hpp"
 #include "daemon/solver_worker.hpp"
@@ -65,7 +66,11 @@ class Daemon {
   void step_level_capture(double t_s);  // per sample while a capture waits
   void end_level_capture(const std::string& refusal);
   void use_calibration(std::optional<Calibration> cal);
-  void load_gyro_calibration();  // the stored file's gyro object (after use_calibration)
+  void load_gyro_calibration();
+  // In-service refinement (refiner_'s hooks): a still window joins the kept holds; a refined
+  // calibration is stored and reported. Both return what went wrong (empty: done).
+  std::string keep_service_hold(const Orientation& hold);
+  std::string store_refined(const Calibration& refined, const std::string& why);  // the stored file's gyro object (after use_calibration)
   protocol::Status status() const;
   protocol::History history() const;
   // ?RESTORE: history entry `number` back in use; STATUS, or ERROR with the reason.
@@ -110,6 +115,8 @@ class Daemon {
   LoopClock session_clock_{loop_};
   std::unique_ptr<SolverWorker> solver_;  // outlives session_
   std::unique_ptr<Session> session_;
+  std::unique_ptr<SolverWorker> refine_solver_;  // the refiner's own; outlives refiner_
+  std::unique_ptr<ServiceRefiner> refiner_;
   std::unique_ptr<SensorInput> sensor_;
   std::unique_ptr<GpioLink> gpio_;
   int exit_status_ = 0;

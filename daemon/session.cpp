@@ -65,14 +65,18 @@ void Session::set_calibrated(bool calibrated) {
   update_indicator();
 }
 
-calib::SolverOptions Session::solver_options() const {
+calib::SolverOptions session_solver_options(const CalibrationConfig& config, double gravity_mps2) {
   calib::SolverOptions options;
-  options.model = model_from_string(config_.model).value_or(Model::kAuto);
-  options.gravity_mps2 = gravity_mps2_;
+  options.model = model_from_string(config.model).value_or(Model::kAuto);
+  options.gravity_mps2 = gravity_mps2;
   options.units = InputUnits::kG;
-  options.max_residual_rms_mg = config_.max_residual_rms_mg;
-  options.distinct_angle_deg = config_.distinct_angle_deg;  // the gate counts at this angle
+  options.max_residual_rms_mg = config.max_residual_rms_mg;
+  options.distinct_angle_deg = config.distinct_angle_deg;  // the gate counts at this angle
   return options;
+}
+
+calib::SolverOptions Session::solver_options() const {
+  return session_solver_options(config_, gravity_mps2_);
 }
 
 ControlOutcome Session::request(ControlAction action, std::string_view source) {

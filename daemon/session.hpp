@@ -157,6 +157,10 @@ class Session final : public SessionControl {
   std::vector<std::function<void(Indicator)>> indicator_listeners_;
 };
 
+// The solver's options for the daemon's solves (sessions and in-service refinement): readings in
+// nominal g, the configured model, gate and merge angle.
+calib::SolverOptions session_solver_options(const CalibrationConfig& config, double gravity_mps2);
+
 // "+X up" / "+X+Y up (x +0.71 y +0.71 z +0.00)": how to hold the sensor so `up` points up.
 std::string describe_direction(const Eigen::Vector3d& up);
 

@@ -16,6 +16,7 @@ add_library(accelcal_calib STATIC
   quality_gate.cpp
   rate_integrator.cpp
   seed_formulation.cpp
+  service_refinement.cpp
   solve_stages.cpp
   solver.cpp
   static_detector.cpp

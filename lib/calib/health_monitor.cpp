@@ -40,6 +40,7 @@ void HealthMonitor::set_calibration(std::optional<Calibration> calibration) {
 void HealthMonitor::restart_window() {
   n_ = 0;
   sum_.setZero();
+  sum_sq_.setZero();
   temp_sum_ = 0.0;
   temp_n_ = 0;
 }
@@ -57,7 +58,9 @@ std::optional<HealthReport> HealthMonitor::push(const Sample& sample) {
     start_t_s_ = sample.t_s;
   }
   ++n_;
-  sum_ += sample.v - ref_;
+  const Eigen::Vector3d d = sample.v - ref_;
+  sum_ += d;
+  sum_sq_ += d.cwiseProduct(d);
   if (std::isfinite(sample.temp_c)) {
     temp_sum_ += sample.temp_c;
     ++temp_n_;
@@ -82,6 +85,15 @@ HealthReport HealthMonitor::evaluate() {
   const double g = cal.gravity_mps2;
   const Eigen::Vector3d a = cal.apply(mean, r.temp_c);
   r.up = a.normalized();
+  r.hold.mean = mean;
+  r.hold.variance = n > 1.0 ? Eigen::Vector3d(((sum_sq_ - sum_.cwiseProduct(sum_) / n) / (n - 1.0))
+                                                  .cwiseMax(0.0))
+                            : Eigen::Vector3d::Zero();
+  r.hold.samples = n_;
+  r.hold.segments = 1;
+  r.hold.temp_c = r.temp_c;
+  r.hold.first_t_s = start_t_s_;
+  r.hold.last_t_s = last_t_s_;
   r.residual_mg = (a.norm() - g) / g * 1000.0;
   r.predicted_error_mg = calibration_ ? cal.predicted_rms_error_mg(r.temp_c) : 0.0;
   const double noise_mg = detector_.noise_rms() / std::sqrt(n) * 1000.0;

@@ -19,6 +19,7 @@
 #include <string>
 
 #include "accelcal/calibration.hpp"
+#include "accelcal/orientation.hpp"
 #include "accelcal/sample.hpp"
 #include "calib/static_detector.hpp"
 
@@ -45,6 +46,9 @@ struct HealthReport {
   std::size_t samples = 0;          // in the window
   double t_s = 0.0;                 // sample time at the window's end
   Eigen::Vector3d up = Eigen::Vector3d::Zero();  // the corrected direction of gravity, unit
+  // The window as a hold (raw mean and per-sample variance in nominal g, samples, temperature,
+  // times): in-service refinement keeps it when it adds a direction or a temperature.
+  Orientation hold;
 };
 
 class HealthMonitor {
@@ -72,6 +76,7 @@ class HealthMonitor {
   std::size_t n_ = 0;
   Eigen::Vector3d ref_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d sum_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sum_sq_ = Eigen::Vector3d::Zero();
   double temp_sum_ = 0.0;
   std::size_t temp_n_ = 0;
   double start_t_s_ = 0.0;

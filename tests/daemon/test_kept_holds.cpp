@@ -10,10 +10,14 @@
 #include <algorithm>
 #include <fstream>
 
+#include "accelcal/gravity.hpp"
+#include "calib/error_metric.hpp"
 #include "common/run_program.hpp"
 #include "daemon_process.hpp"
 #include "io/calibration_file.hpp"
+#include "io/calibration_store.hpp"
 #include "io/hold_store.hpp"
+#include "sim/sensor_model.hpp"
 
 namespace accelcal::test {
 namespace {
@@ -23,9 +27,11 @@ namespace fs = std::filesystem;
 const RunOptions kToolOutput{.stdin_file = {}, .merge_stderr = true, .timeout = 10s};
 
 // The simulated chip with datasheet temperature coefficients (the same chip for one seed),
-// held at a constant die temperature.
-std::string config_at(const fs::path& dir, double temp_c) {
-  std::string config = fast_sim_config(dir);
+// held at a constant die temperature. In-service refinement is off unless `health` says
+// otherwise (it would race the session for the still windows before it).
+std::string config_at(const fs::path& dir, double temp_c,
+                      const std::string& health = "[health]\nrefine = false\n") {
+  std::string config = fast_sim_config(dir, health);
   config.replace(config.find("[sim]\n"), 6,
                  fmt::format("[sim]\nposes = 12\ntemperature_coefficients = \"datasheet\"\n"
                              "temperature_profile = \"constant\"\ntemp_start_c = {}\n",
@@ -127,6 +133,61 @@ TEST(DaemonKeptHolds, ASecondSessionAtAnotherTemperatureYieldsTheTemperatureMode
   EXPECT_GT(second.predicted_rms_error_mg(60.0), second.predicted_rms_error_mg(30.0));
   r = run_program({ACCELCTL_PATH, "--socket", sock, "show", "--temp", "60"}, kToolOutput);
   EXPECT_EQ(r.exit_code, 2) << r.out;  // --temp needs --truth
+}
+
+// Issue 12 item 4: the board warms to 45 C after a calibration at 20 C and the sensor lies still.
+// The health check's first still window there is a temperature the kept holds lack: the daemon
+// keeps it, re-solves in the background and replaces the stored calibration (the old one goes
+// to the history), because the new one predicts far less at 45 C; it says so on the socket.
+TEST(DaemonKeptHolds, AStillSensorAtANewTemperatureRefinesTheCalibrationInService) {
+  TempDir dir;
+  const fs::path state = dir.path() / "state";
+  Calibration first;
+  std::size_t first_count = 0;
+  {
+    DaemonProcess daemon(dir.path(), config_at(dir.path(), 20.0));
+    const auto result = calibrate(daemon);
+    ASSERT_TRUE(result) << daemon.log();
+    ASSERT_TRUE(result->accepted) << result->reason << daemon.log();
+    first = io::load_calibration(state / "calibration.json");
+    first_count = io::HoldStore(state).load().holds.size();
+  }
+  // 2 s health windows (0.1 s of wall time at time_scale 20), refinement on (the default).
+  DaemonProcess daemon(dir.path(), config_at(dir.path(), 45.0, "[health]\nwindow_s = 2\n"));
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  protocol::Connection c = daemon.connect();
+  c.send_line("?WATCH={\"enable\":true};\n");
+  const auto refined = wait_for<protocol::Status>(c, 60s, [](const protocol::Status& s) {
+    return s.message && s.message->find("refined in service") != std::string::npos;
+  });
+  ASSERT_TRUE(refined) << daemon.log();
+  EXPECT_NE(refined->message->find("45."), std::string::npos) << *refined->message;
+  const Calibration second = io::load_calibration(state / "calibration.json");
+  EXPECT_LT(second.predicted_rms_error_mg(45.0), 0.9 * first.predicted_rms_error_mg(45.0));
+  // The replaced one is history entry 1, the window is a kept hold at 45 C.
+  const auto history = io::CalibrationStore(state).history();
+  ASSERT_EQ(history.size(), 1u);
+  EXPECT_EQ(history[0].summary.created_utc, first.created_utc);
+  const io::HoldLoadResult kept = io::HoldStore(state).load();
+  ASSERT_GE(kept.holds.size(), first_count + 1);
+  EXPECT_NEAR(kept.holds.back().hold.temp_c, 45.0, 0.5);
+  // Against the simulator's truth (fast_sim_config's seed, datasheet coefficients): over all
+  // directions at 45 C it is no worse, and it keeps its accuracy at 20 C.
+  sim::Mpu6050Tolerance tolerance;
+  tolerance.temperature = true;
+  const Calibration truth =
+      sim::random_mpu6050_error(7, InputUnits::kG, 2, kStandardGravity, tolerance);
+  const double before = calib::achieved_rms_error_mg(first, truth, 45.0);
+  const double after = calib::achieved_rms_error_mg(second, truth, 45.0);
+  std::printf(
+      "refined in service: predicted at 45 C %.2f -> %.2f mg, achieved %.2f -> %.2f mg; "
+      "at 20 C achieved %.3f -> %.3f mg\n",
+      first.predicted_rms_error_mg(45.0), second.predicted_rms_error_mg(45.0), before, after,
+      calib::achieved_rms_error_mg(first, truth, 20.0),
+      calib::achieved_rms_error_mg(second, truth, 20.0));
+  EXPECT_LT(after, before * 1.05);
+  EXPECT_LT(calib::achieved_rms_error_mg(second, truth, 20.0),
+            2.0 * calib::achieved_rms_error_mg(first, truth, 20.0) + 0.1);
 }
 
 }  // namespace
