@@ -110,11 +110,14 @@ TEST(DaemonLevel, LevelFindsTheMountingAndTheLevelCarrierReadsZero) {
   EXPECT_FALSE(io::load_calibration(daemon.state_dir() / "calibration.json").alignment);
   // The watcher's socket still holds the samples sent while accelctl ran, levelled ones: more
   // than 300 when accelctl is slow (under ASan). The chip's frame must show the mounting again.
+  // Both angles: the tilt is the mean over the hold so far, which restarts when the published
+  // frame changes, so the first samples after it average few readings (one angle may be near
+  // by chance while the other is not yet: seen under ASan, pitch 1.739 for 1.8).
   const auto cleared = wait_for<protocol::Sample>(watcher, 20s, [](const protocol::Sample& s) {
-    return s.roll_deg && std::abs(*s.roll_deg - kMountRollDeg) < 0.05;
+    return s.roll_deg && s.pitch_deg && std::abs(*s.roll_deg - kMountRollDeg) < 0.05 &&
+           std::abs(*s.pitch_deg - kMountPitchDeg) < 0.05;
   });
-  ASSERT_TRUE(cleared) << "the roll did not return to the mounting after level --clear";
-  EXPECT_NEAR(*cleared->pitch_deg, kMountPitchDeg, 0.05);
+  ASSERT_TRUE(cleared) << "roll and pitch did not return to the mounting after level --clear";
   r = run_program({ACCELCTL_PATH, "--socket", sock, "level", "--clear"}, kCombinedOutput);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.out.find("nothing to clear"), std::string::npos) << r.out;

@@ -39,17 +39,52 @@ for ((i = 0; i < shards; ++i)); do
     >"$build/test_daemon.$i.log" 2>&1 &
   pids+=($!)
 done
+exits=0
+"$build/tests/daemon/test_daemon_units" "$@" >"$build/test_daemon_units.log" 2>&1 || exits=1
+for pid in "${pids[@]}"; do wait "$pid" || exits=1; done
+# A test that failed without any sanitizer report is run once more, alone: some daemon tests
+# time a closed loop (the guided operator at 20x, a level capture) and the instrumented daemon,
+# 2-5x slower, with both shards side by side on 2 cores, can miss it. A sanitizer report is
+# never retried: it fails the stage.
 status=0
-"$build/tests/daemon/test_daemon_units" "$@" >"$build/test_daemon_units.log" 2>&1 || status=1
-for pid in "${pids[@]}"; do wait "$pid" || status=1; done
+retry=()
 for log in "$build"/test_daemon_units.log "$build"/test_daemon.*.log; do
-  if grep -q "FAILED\|ERROR: AddressSanitizer\|runtime error:" "$log"; then
+  if grep -q "ERROR: AddressSanitizer\|runtime error:" "$log"; then
     status=1
     cat "$log"
+  elif grep -q "FAILED" "$log"; then
+    program=test_daemon
+    [[ $log == */test_daemon_units.log ]] && program=test_daemon_units
+    names=$(sed -n 's/^\[  FAILED  \] \([A-Za-z0-9_]*\.[A-Za-z0-9_/]*\).*/\1/p' "$log" | sort -u |
+      paste -sd: -)
+    if [[ -z $names ]]; then
+      status=1
+      cat "$log"
+    else
+      retry+=("$program=$names")
+    fi
   else
     grep -E "^\[  PASSED  \]" "$log" | sed "s|^|sanitizers: $(basename "$log"): |"
   fi
 done
+if ! compgen -G "$reports/*" >/dev/null; then
+  for item in "${retry[@]}"; do
+    program=${item%%=*}
+    names=${item#*=}
+    echo "sanitizers: $program: failed without a sanitizer report, run once more alone: $names"
+    if "$build/tests/daemon/$program" --gtest_filter="$names" >"$build/$program.retry.log" 2>&1 &&
+      ! grep -q "ERROR: AddressSanitizer\|runtime error:" "$build/$program.retry.log"; then
+      grep -E "^\[  PASSED  \]" "$build/$program.retry.log" | sed "s|^|sanitizers: $program retry: |"
+    else
+      status=1
+      cat "$build/$program.retry.log"
+    fi
+  done
+elif ((${#retry[@]} > 0)); then
+  status=1
+fi
+# A program that exited non-zero with no failed test in its log (killed, crashed) fails.
+((exits != 0 && ${#retry[@]} == 0)) && status=1
 if compgen -G "$reports/*" >/dev/null; then
   status=1
   echo "sanitizers: FAIL: reports in $reports:" >&2
