@@ -148,6 +148,19 @@ sock="$work/warm/accelcald.sock"
 health_status=0
 "$accelctl" --socket "$sock" health --wait 120 || health_status=$?
 echo "   (accelctl health exit status $health_status: 0 ok, 4 degraded, 5 recalibrate)"
+# In-service refinement ([health] refine, docs/detector.md#in-service-refinement): the still
+# window at 45 C is a temperature the kept holds lack; the daemon re-solves in the background.
+for _ in $(seq 50); do
+  grep -q "refined in service" "$work/warm/accelcald.log" && break
+  sleep 0.2
+done
+if grep -q "refined in service" "$work/warm/accelcald.log"; then
+  echo "   in-service refinement from that still window:"
+  grep -h -o "calibration refined in service: [^;]*" "$work/warm/accelcald.log" | head -1 | sed 's/^/   /'
+  "$accelctl" --socket "$sock" show --truth "$work/truth-t.json" --temp 45 | tail -1
+else
+  echo "   (no in-service refinement: the still window did not predict clearly less)"
+fi
 echo
 echo "== A second session at 45 C: the holds kept from 20 C and the new ones give the"
 echo "   temperature model, so the calibration holds at both temperatures and between"
