@@ -435,8 +435,25 @@ void Daemon::on_sample(const sensor::RawSample& raw, std::int64_t t_mono_ns) {
   const std::uint64_t lost = have_sample_ && raw.seq > last_seq_ + 1 ? raw.seq - last_seq_ - 1 : 0;
   last_seq_ = raw.seq;
   std::optional<Eigen::Vector3d> gyro_counts;
-  if (raw.has_gyro && config_.sensor.gyro)
+  Eigen::Vector3d gyro_nominal = Eigen::Vector3d::Zero();  // rad/s at the nominal scale
+  Eigen::Vector3d gyro_w = Eigen::Vector3d::Zero();        // rad/s, corrected when calibrated
+  if (raw.has_gyro && config_.sensor.gyro) {
     gyro_counts = Eigen::Vector3d(raw.gyro_counts[0], raw.gyro_counts[1], raw.gyro_counts[2]);
+    gyro_nominal = *gyro_counts * gyro_rad_s_per_count_;
+    gyro_w = gyro_nominal;
+    if (gyro_calibration_) {
+      switch (gyro_calibration_->input_units) {
+        case GyroUnits::kCounts:
+          gyro_w = gyro_calibration_->apply(*gyro_counts);
+          break;
+        case GyroUnits::kDegPerS:
+          gyro_w = gyro_calibration_->apply(gyro_nominal * (180.0 / std::numbers::pi));
+          break;
+        default:  // rad/s (raw is refused when loaded)
+          gyro_w = gyro_calibration_->apply(gyro_nominal);
+      }
+    }
+  }
   if (gyro_counts) {
     const GyroReading reading{*gyro_counts * (gyro_rad_s_per_count_ * 180.0 / std::numbers::pi),
                               lost};
@@ -445,7 +462,7 @@ void Daemon::on_sample(const sensor::RawSample& raw, std::int64_t t_mono_ns) {
     session_->push(s);
   }
   if (config_.health.enabled && session_->state() == SessionState::kStreaming) {
-    if (const auto report = health_.push(s))
+    if (const auto report = health_.push(s, gyro_counts ? &gyro_w : nullptr))
       on_health(*report, t_mono_ns);
   }
   protocol::Sample& out = latest_sample_;
@@ -467,23 +484,8 @@ void Daemon::on_sample(const sensor::RawSample& raw, std::int64_t t_mono_ns) {
   out.raw_g = protocol::Vector3{s.v.x(), s.v.y(), s.v.z()};
   out.temp_c = s.temp_c;
   if (gyro_counts) {
-    const Eigen::Vector3d& counts = *gyro_counts;
-    const Eigen::Vector3d nominal = counts * gyro_rad_s_per_count_;
-    Eigen::Vector3d w = nominal;
-    if (gyro_calibration_) {
-      switch (gyro_calibration_->input_units) {
-        case GyroUnits::kCounts:
-          w = gyro_calibration_->apply(counts);
-          break;
-        case GyroUnits::kDegPerS:
-          w = gyro_calibration_->apply(nominal * (180.0 / std::numbers::pi));
-          break;
-        default:  // rad/s (raw is refused when loaded)
-          w = gyro_calibration_->apply(nominal);
-      }
-    }
-    out.gyro_rad_s = protocol::Vector3{w.x(), w.y(), w.z()};
-    out.gyro_raw_rad_s = protocol::Vector3{nominal.x(), nominal.y(), nominal.z()};
+    out.gyro_rad_s = protocol::Vector3{gyro_w.x(), gyro_w.y(), gyro_w.z()};
+    out.gyro_raw_rad_s = protocol::Vector3{gyro_nominal.x(), gyro_nominal.y(), gyro_nominal.z()};
   }
   out.calibrated = calibration_.has_value();
   still_.push(s, acc);
@@ -512,6 +514,10 @@ void Daemon::on_health(const calib::HealthReport& r, std::int64_t t_mono_ns) {
   if (calibration_ && std::isfinite(r.predicted_error_mg))
     h.predicted_error_mg = r.predicted_error_mg;
   h.samples = r.samples;
+  if (r.rate_mean.allFinite()) {
+    const Eigen::Vector3d dps = r.rate_mean * (180.0 / std::numbers::pi);
+    h.gyro_bias_dps = protocol::Vector3{dps.x(), dps.y(), dps.z()};
+  }
   h.time_unix_s = protocol::wall_time_s(t_mono_ns);
   const bool changed = !health_report_ || health_report_->verdict != h.verdict;
   health_report_ = h;

@@ -41,11 +41,13 @@ void HealthMonitor::restart_window() {
   n_ = 0;
   sum_.setZero();
   sum_sq_.setZero();
+  rate_sum_.setZero();
+  rate_n_ = 0;
   temp_sum_ = 0.0;
   temp_n_ = 0;
 }
 
-std::optional<HealthReport> HealthMonitor::push(const Sample& sample) {
+std::optional<HealthReport> HealthMonitor::push(const Sample& sample, const Eigen::Vector3d* rate) {
   // The detector segments the stream; only its "still" state matters here (a hold that lasts
   // forever never ends as a segment).
   (void)detector_.push(sample);
@@ -61,6 +63,10 @@ std::optional<HealthReport> HealthMonitor::push(const Sample& sample) {
   const Eigen::Vector3d d = sample.v - ref_;
   sum_ += d;
   sum_sq_ += d.cwiseProduct(d);
+  if (rate != nullptr && rate->allFinite()) {
+    rate_sum_ += *rate;
+    ++rate_n_;
+  }
   if (std::isfinite(sample.temp_c)) {
     temp_sum_ += sample.temp_c;
     ++temp_n_;
@@ -85,10 +91,12 @@ HealthReport HealthMonitor::evaluate() {
   const double g = cal.gravity_mps2;
   const Eigen::Vector3d a = cal.apply(mean, r.temp_c);
   r.up = a.normalized();
+  if (rate_n_ > 0)
+    r.rate_mean = rate_sum_ / static_cast<double>(rate_n_);
   r.hold.mean = mean;
-  r.hold.variance = n > 1.0 ? Eigen::Vector3d(((sum_sq_ - sum_.cwiseProduct(sum_) / n) / (n - 1.0))
-                                                  .cwiseMax(0.0))
-                            : Eigen::Vector3d::Zero();
+  r.hold.variance =
+      n > 1.0 ? Eigen::Vector3d(((sum_sq_ - sum_.cwiseProduct(sum_) / n) / (n - 1.0)).cwiseMax(0.0))
+              : Eigen::Vector3d::Zero();
   r.hold.samples = n_;
   r.hold.segments = 1;
   r.hold.temp_c = r.temp_c;

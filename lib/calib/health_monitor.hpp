@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -46,6 +47,9 @@ struct HealthReport {
   std::size_t samples = 0;          // in the window
   double t_s = 0.0;                 // sample time at the window's end
   Eigen::Vector3d up = Eigen::Vector3d::Zero();  // the corrected direction of gravity, unit
+  // With rates pushed (the gyro, corrected, rad/s): their mean over the window, the zero-rate
+  // offset left after the gyro's calibration (its drift while still); NaN without.
+  Eigen::Vector3d rate_mean = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   // The window as a hold (raw mean and per-sample variance in nominal g, samples, temperature,
   // times): in-service refinement keeps it when it adds a direction or a temperature.
   Orientation hold;
@@ -59,8 +63,9 @@ class HealthMonitor {
   // The calibration in use (nullopt: none; every check then says recalibrate). Starts a new
   // window and forgets the run of high residuals.
   void set_calibration(std::optional<Calibration> calibration);
-  // One reading; a report when it completed a window of still samples.
-  std::optional<HealthReport> push(const Sample& sample);
+  // One reading (and the gyro's corrected rate beside it, when read); a report when it
+  // completed a window of still samples.
+  std::optional<HealthReport> push(const Sample& sample, const Eigen::Vector3d* rate = nullptr);
   // Forgets the open window (e.g. a calibration session used the stream meanwhile).
   void restart_window();
 
@@ -77,6 +82,8 @@ class HealthMonitor {
   Eigen::Vector3d ref_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d sum_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d sum_sq_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rate_sum_ = Eigen::Vector3d::Zero();
+  std::size_t rate_n_ = 0;
   double temp_sum_ = 0.0;
   std::size_t temp_n_ = 0;
   double start_t_s_ = 0.0;

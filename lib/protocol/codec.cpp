@@ -57,6 +57,7 @@ json health_object(const Health& m) {
          {"spread_mg", m.spread_mg}, {"samples", m.samples}, {"time", m.time_unix_s}};
   put_optional(j, "temp_c", m.temp_c);
   put_optional(j, "predicted_error_mg", m.predicted_error_mg);
+  put_optional(j, "gyro_bias_dps", m.gyro_bias_dps);
   return j;
 }
 
@@ -256,6 +257,7 @@ Health health_from(const json& j, const char* c) {
   h.time_unix_s = field<double>(j, c, "time");
   h.temp_c = optional_field<double>(j, c, "temp_c");
   h.predicted_error_mg = optional_field<double>(j, c, "predicted_error_mg");
+  h.gyro_bias_dps = optional_field<Vector3>(j, c, "gyro_bias_dps");
   return h;
 }
 

@@ -16,8 +16,9 @@ namespace accelcal::protocol {
 
 // Bumped: major on an incompatible change, minor when fields or classes are added.
 inline constexpr int kProtocolMajor = 1;
-inline constexpr int kProtocolMinor = 4;  // 1: WATCH shm, SAMPLE_RING; 2: HEALTH; 3: ?LEVEL, WATCH
-                                          // tilt, ?HISTORY, ?RESTORE; 4: SAMPLE gyro, gyro_raw
+inline constexpr int kProtocolMinor = 5;  // 1: WATCH shm, SAMPLE_RING; 2: HEALTH; 3: ?LEVEL, WATCH
+                                          // tilt, ?HISTORY, ?RESTORE; 4: SAMPLE gyro, gyro_raw;
+                                          // 5: HEALTH gyro_bias_dps
 
 using Vector3 = std::array<double, 3>;
 
@@ -59,6 +60,9 @@ struct Health {
   std::optional<double> predicted_error_mg;  // of the calibration at temp_c
   std::uint64_t samples = 0;                 // in the window
   double time_unix_s = 0.0;                  // wall time of the window's end
+  // With the gyro: the corrected rate's mean over the window (deg/s), the zero-rate offset the
+  // gyro's calibration leaves while still (its drift since it was made).
+  std::optional<Vector3> gyro_bias_dps;
 };
 
 // The daemon's state, answered to ?STATUS; and sent to watchers on every change.

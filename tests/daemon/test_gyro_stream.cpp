@@ -37,6 +37,15 @@ struct Means {
   int with_raw = 0;
 };
 
+// The first health check's gyro_bias_dps (the still sensor's corrected rate over a window).
+std::optional<protocol::Vector3> health_gyro_bias(DaemonProcess& daemon) {
+  auto c = daemon.connect();
+  c.send_line("?WATCH;\n");
+  const auto h = wait_for<protocol::Health>(c, 10s);
+  EXPECT_TRUE(h) << daemon.log();
+  return h ? h->gyro_bias_dps : std::nullopt;
+}
+
 Means watch_means(DaemonProcess& daemon) {
   auto c = daemon.connect();
   c.send_line("?WATCH={\"raw\":true};\n");
@@ -79,6 +88,11 @@ TEST(DaemonGyro, StillSensorReadsTheTrueZeroRateOffsetAndTheTrueCorrectionZeroes
       // No gyro calibration stored: the nominal scale.
       EXPECT_NEAR(m.gyro[axis], m.gyro_raw[axis], 1e-9) << "axis " << axis;
     }
+    // The health check reports the zero-rate offset left: here all of it (deg/s).
+    const auto bias = health_gyro_bias(daemon);
+    ASSERT_TRUE(bias) << daemon.log();
+    for (int axis = 0; axis < 3; ++axis)
+      EXPECT_NEAR((*bias)[static_cast<std::size_t>(axis)], truth.bias[axis], 0.02) << axis;
   }
   {
     // The true correction stored, in counts at +-500 deg/s:
@@ -100,6 +114,11 @@ TEST(DaemonGyro, StillSensorReadsTheTrueZeroRateOffsetAndTheTrueCorrectionZeroes
       EXPECT_NEAR(m.gyro[axis], 0.0, tol) << "axis " << axis;
       EXPECT_NEAR(m.gyro_raw[axis], truth.bias[axis] * kDeg, tol) << "axis " << axis;
     }
+    // Calibrated with the truth: nothing left but the noise of a 10 s mean.
+    const auto bias = health_gyro_bias(daemon);
+    ASSERT_TRUE(bias) << daemon.log();
+    for (int axis = 0; axis < 3; ++axis)
+      EXPECT_NEAR((*bias)[static_cast<std::size_t>(axis)], 0.0, 0.02) << axis;
   }
 }
 
@@ -110,6 +129,7 @@ TEST(DaemonGyro, WithoutTheGyroKeySamplesHaveNoGyroFields) {
   const Means m = watch_means(daemon);
   EXPECT_EQ(m.with_gyro, 0);
   EXPECT_EQ(m.with_raw, 0);
+  EXPECT_FALSE(health_gyro_bias(daemon).has_value());
 }
 
 // Issue 14 item 4: a session with the gyro on calibrates it from the operator's turns (the

@@ -122,5 +122,35 @@ TEST(HealthMonitor, WithoutACalibrationItSaysRecalibrateAndWhileMovingNothing) {
   }
 }
 
+// Issue 14 item 4: with the gyro's corrected rates pushed beside the samples, each window
+// reports their mean, the zero-rate offset the gyro calibration leaves (its drift while still).
+TEST(HealthMonitor, WithRatesEachWindowReportsTheirMeanAndWithoutNone) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const Eigen::Vector3d offset(1e-3, -2e-3, 5e-4);  // rad/s left after calibration
+  HealthMonitor with_rates, without;
+  with_rates.set_calibration(Calibration::nominal(InputUnits::kG));
+  without.set_calibration(Calibration::nominal(InputUnits::kG));
+  std::size_t reports = 0;
+  for (int i = 0; i < 3000; ++i) {
+    Sample s;
+    s.t_s = i / kRateHz;
+    s.v = Eigen::Vector3d(0.0, 0.0, 1.0) +
+          kNoiseG * Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    s.temp_c = 25.0;
+    // 0.005 deg/s/sqrt(Hz) at 100 Hz: 8.7e-4 rad/s per sample.
+    const Eigen::Vector3d w = offset + 8.7e-4 * Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    if (auto r = with_rates.push(s, &w)) {
+      ++reports;
+      for (int axis = 0; axis < 3; ++axis)
+        EXPECT_NEAR(r->rate_mean[axis], offset[axis], 1.5e-4) << "axis " << axis;  // ~5 sigma
+    }
+    if (auto r = without.push(s)) {
+      EXPECT_FALSE(r->rate_mean.allFinite());
+    }
+  }
+  EXPECT_GE(reports, 2u);
+}
+
 }  // namespace
 }  // namespace accelcal::calib

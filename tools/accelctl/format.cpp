@@ -38,6 +38,9 @@ std::string format_health(const protocol::Health& h) {
     out += fmt::format(" at {:.1f} C", *h.temp_c);
   if (h.predicted_error_mg)
     out += fmt::format(", predicted error {:.2f} mg", *h.predicted_error_mg);
+  if (h.gyro_bias_dps)
+    out += fmt::format(", gyro zero-rate offset {:+.4f} {:+.4f} {:+.4f} deg/s",
+                       (*h.gyro_bias_dps)[0], (*h.gyro_bias_dps)[1], (*h.gyro_bias_dps)[2]);
   return out + "; " + h.why;
 }
 
