@@ -28,6 +28,7 @@ echo "sanitizers: built in $((SECONDS - start)) s"
 # (at any time, its exit's leak check too) fails the stage even where no test check saw it.
 reports=$build/sanitizer-reports
 rm -rf "$reports" && mkdir -p "$reports"
+rm -f "$build"/test_daemon*.log  # an earlier run's, its retry log too: the glob below reads them
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1:log_path=$reports/asan
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:log_path=$reports/ubsan
 # Every test of the two programs (whatever suites they hold), test_daemon in two shards side by
