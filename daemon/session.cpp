@@ -188,7 +188,7 @@ void Session::record_gyro(const Sample& sample, const GyroReading* gyro) {
     return;
   }
   if (gyro->lost_before > 0)
-    gyro_losses_.push_back(gyro_->t_s.size());
+    gyro_losses_.emplace_back(gyro_->t_s.size(), gyro->lost_before);
   gyro_next_number_ += gyro->lost_before;
   gyro_->sample_number.push_back(gyro_next_number_++);
   gyro_->t_s.push_back(sample.t_s);
@@ -208,14 +208,14 @@ void Session::add_gyro_hold(const Segment& segment) {
   // Samples lost between the previous hold's end and this hold's start fell in the turn.
   const std::size_t first = static_cast<std::size_t>(segment.first_index);
   std::size_t lost = 0;
-  for (const std::size_t at : gyro_losses_)
-    lost += at > gyro_last_hold_end_ && at <= first ? 1 : 0;
+  for (const auto& [at, samples] : gyro_losses_)
+    lost += at > gyro_last_hold_end_ && at <= first ? static_cast<std::size_t>(samples) : 0;
   gyro_->holds.push_back(segment);
   gyro_->lost_before.push_back(lost);
   gyro_last_hold_end_ = first + segment.count;
   if (lost > 0 && gyro_->holds.size() > 1) {
-    notice("gyro", fmt::format("samples were lost during the turn to hold {} (a FIFO overflow, {} "
-                               "time(s)): the gyro solve leaves that turn out",
+    notice("gyro", fmt::format("samples were lost during the turn to hold {} ({}, a FIFO "
+                               "overflow): the gyro solve leaves that turn out",
                                gyro_->holds.size(), lost));
   }
 }

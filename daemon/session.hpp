@@ -17,6 +17,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "accelcal/calibration.hpp"
@@ -143,11 +144,12 @@ class Session final : public SessionControl {
   // accelerometer only and says so.
   static constexpr std::size_t kMaxGyroSamples = 1'200'000;
   bool record_gyro_ = false;
-  std::optional<GyroJob> gyro_;           // recording in this session (reset: not, or stopped)
-  std::string gyro_off_;                  // why this session stopped recording it
-  std::vector<std::size_t> gyro_losses_;  // stream indices preceded by lost samples
-  std::size_t gyro_last_hold_end_ = 0;    // stream index after the latest hold
-  std::uint64_t gyro_next_number_ = 0;    // the next sample's number on the chip's clock
+  std::optional<GyroJob> gyro_;  // recording in this session (reset: not, or stopped)
+  std::string gyro_off_;         // why this session stopped recording it
+  // Stream indices preceded by lost samples, and how many were lost there.
+  std::vector<std::pair<std::size_t, std::uint64_t>> gyro_losses_;
+  std::size_t gyro_last_hold_end_ = 0;  // stream index after the latest hold
+  std::uint64_t gyro_next_number_ = 0;  // the next sample's number on the chip's clock
   double last_hold_report_t_s_ = -1e9;
   double last_hold_fraction_ = -1.0;
   bool was_still_ = false;

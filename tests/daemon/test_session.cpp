@@ -412,13 +412,14 @@ TEST(Session, SamplesLostInATurnDropThatTurnFromTheGyroSolveWithANotice) {
   ASSERT_TRUE(r.results_[0].accepted) << r.results_[0].reason;
   const auto notices = r.notices();
   const auto lost = std::count_if(notices.begin(), notices.end(), [](const std::string& n) {
-    return n.find("samples were lost during the turn") != std::string::npos;
+    return n.find("samples were lost during the turn") != std::string::npos &&
+           n.find("(3, a FIFO overflow)") != std::string::npos;
   });
   EXPECT_EQ(lost, 1) << ::testing::PrintToString(notices);
   ASSERT_TRUE(r.stored_gyro_.at(0).has_value());
   const GyroCalibration& g = *r.stored_gyro_[0];
   const auto dropped = std::count_if(g.pairs.begin(), g.pairs.end(), [](const auto& p) {
-    return p.rejected && p.reject_reason.find("FIFO overflow") != std::string::npos;
+    return p.rejected && p.reject_reason.find("a gap of 3 lost sample(s)") != std::string::npos;
   });
   EXPECT_EQ(dropped, 1);
   // The session and the other turns are unharmed.
