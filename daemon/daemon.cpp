@@ -95,12 +95,7 @@ Daemon::Daemon(Config config, DaemonOptions options)
       sensor_->simulated()->guidance(up, n);
   };
   hooks.store = [this](const Calibration& solved, const std::optional<GyroCalibration>& gyro) {
-    // A new calibration of the same chip keeps the carrier's frame: the mounting did not
-    // change, and the solver's frame is the chip's own (its x axis and xy plane) every time.
-    Calibration cal = solved;
-    if (!cal.alignment && calibration_ && calibration_->alignment)
-      cal.alignment = calibration_->alignment;
-    return store(cal, gyro);
+    return store(with_carrier_frame(solved), gyro);
   };
   hooks.holds = [this](const std::vector<Orientation>& fresh,
                        const std::vector<calib::KeptHoldVerdict>& verdicts) {
@@ -319,12 +314,18 @@ std::string Daemon::keep_service_hold(const Orientation& hold) {
   return {};
 }
 
+Calibration Daemon::with_carrier_frame(Calibration cal) const {
+  // The mounting did not change, and the solver's frame is the chip's own (its x axis and xy
+  // plane) every time.
+  if (!cal.alignment && calibration_ && calibration_->alignment)
+    cal.alignment = calibration_->alignment;
+  return cal;
+}
+
 std::string Daemon::store_refined(const Calibration& refined, const std::string& why) {
-  Calibration cal = refined;
+  Calibration cal = with_carrier_frame(refined);
   cal.created_utc = io::utc_timestamp();
   cal.sensor = sensor_->identity();
-  if (!cal.alignment && calibration_ && calibration_->alignment)
-    cal.alignment = calibration_->alignment;  // the carrier's frame, as a session keeps it
   if (std::string error = store(cal, std::nullopt); !error.empty())
     return error;
   report("calibration refined in service: " + why +
@@ -455,8 +456,7 @@ void Daemon::on_sample(const sensor::RawSample& raw, std::int64_t t_mono_ns) {
     }
   }
   if (gyro_counts) {
-    const GyroReading reading{*gyro_counts * (gyro_rad_s_per_count_ * 180.0 / std::numbers::pi),
-                              lost};
+    const GyroReading reading{gyro_nominal * (180.0 / std::numbers::pi), lost};
     session_->push(s, &reading);
   } else {
     session_->push(s);

@@ -66,11 +66,13 @@ class Daemon {
   void step_level_capture(double t_s);  // per sample while a capture waits
   void end_level_capture(const std::string& refusal);
   void use_calibration(std::optional<Calibration> cal);
-  void load_gyro_calibration();
+  void load_gyro_calibration();  // the stored file's gyro object (after use_calibration)
+  // A new calibration of the same chip (a session's, a refinement's) keeps the carrier's frame.
+  Calibration with_carrier_frame(Calibration cal) const;
   // In-service refinement (refiner_'s hooks): a still window joins the kept holds; a refined
   // calibration is stored and reported. Both return what went wrong (empty: done).
   std::string keep_service_hold(const Orientation& hold);
-  std::string store_refined(const Calibration& refined, const std::string& why);  // the stored file's gyro object (after use_calibration)
+  std::string store_refined(const Calibration& refined, const std::string& why);
   protocol::Status status() const;
   protocol::History history() const;
   // ?RESTORE: history entry `number` back in use; STATUS, or ERROR with the reason.

@@ -32,7 +32,6 @@ void ServiceRefiner::on_window(const calib::HealthReport& report) {
     spdlog::warn("refine: could not keep the still window: {}", error);
     return;
   }
-  ++kept_windows_;
   temp_c_ = report.temp_c;
   spdlog::info(
       "refine: kept a still window at {:.1f} C ({} samples): it adds a direction or a "
@@ -76,8 +75,6 @@ void ServiceRefiner::on_solved(SolveOutcome outcome) {
     } else if (const std::string error = hooks_.store(outcome.result->calibration, v.why);
                !error.empty()) {
       spdlog::warn("refine: could not store the refined calibration: {}", error);
-    } else {
-      ++replacements_;
     }
   }
   if (pending_)

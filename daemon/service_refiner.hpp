@@ -45,9 +45,6 @@ class ServiceRefiner {
   // A session started: the running solve's result is dropped (the session decides now).
   void discard();
 
-  std::uint64_t kept_windows() const { return kept_windows_; }
-  std::uint64_t replacements() const { return replacements_; }
-
  private:
   void submit();
   void on_solved(SolveOutcome outcome);
@@ -60,8 +57,6 @@ class ServiceRefiner {
   std::uint64_t wanted_ = 0;  // the id whose result counts
   bool pending_ = false;      // a hold was kept while solving
   double temp_c_ = 0.0;       // of the latest kept window: where the candidate is judged
-  std::uint64_t kept_windows_ = 0;
-  std::uint64_t replacements_ = 0;
 };
 
 }  // namespace accelcal::daemon
