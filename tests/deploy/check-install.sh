@@ -36,14 +36,15 @@ case "$check" in
     ;;
   verify)
     # verify looks the ExecStart= binary up on this machine, where it is not installed: check
-    # copies of the units whose ExecStart= names the built daemon instead.
+    # copies of the units whose ExecStart= names the built daemon instead, quoted (systemd's
+    # own quoting) so a build tree whose path has a space ("/tmp/accel check") stays one word.
     daemon=$1 mqtt=$2
     copies="$root/verify"
     mkdir -p "$copies"
     names=(accelcald.service accelcald.socket accelcal-mqtt.service)
     for name in "${names[@]}"; do
-      sed -E -e "s#^ExecStart=[^ ]*/accelcald #ExecStart=$daemon #" \
-          -e "s#^ExecStart=[^ ]*/accelcal-mqtt #ExecStart=$mqtt #" "$units/$name" >"$copies/$name"
+      sed -E -e "s#^ExecStart=[^ ]*/accelcald #ExecStart=\"$daemon\" #" \
+          -e "s#^ExecStart=[^ ]*/accelcal-mqtt #ExecStart=\"$mqtt\" #" "$units/$name" >"$copies/$name"
     done
     grep -H '^ExecStart=' "$copies"/*.service
     out=$(cd "$copies" && systemd-analyze verify "${names[@]/#/$copies/}" 2>&1) ||
