@@ -348,7 +348,7 @@ void Server::handle_line(Client& client, std::string_view line) {
     return;
   }
   if (command.kind == protocol::CommandKind::kWatch) {
-    ring_watchers_ -= watches_ring(client) ? 1 : 0;
+    leave_ring(client);
     client.watch = command.watch;
     if (watches_ring(client))
       offer_ring(client);
@@ -374,25 +374,33 @@ void Server::send_now(Client& client, const protocol::Message& message) {
 }
 
 void Server::offer_ring(Client& client) {
-  if (!ring_) {
+  const auto index = static_cast<std::size_t>(client.watch.shm - 1);
+  auto& ring = rings_.at(index);
+  if (!ring) {
     try {
-      ring_.emplace(protocol::kSampleRingDefaultCapacity);
+      ring.emplace(protocol::kSampleRingDefaultCapacity,
+                   client.watch.shm == protocol::kBinaryRecordV2 ? protocol::ring_layout::kSlotsV2
+                                                                 : protocol::ring_layout::kSlotsV1);
     } catch (const Error& e) {
       spdlog::warn("shared-memory sample ring: {}", e.what());
-      client.watch.shm = false;
+      client.watch.shm = 0;
       send_now(client, client.watch);
       send_now(client, protocol::ErrorMessage{fmt::format(
                            "no shared-memory ring ({}); samples come on the socket", e.what())});
       return;
     }
   }
-  ++ring_watchers_;
+  ++ring_watchers_[index];
   send_now(client, client.watch);
-  const protocol::SampleRing offer{ring_->capacity(),
-                                   static_cast<std::uint32_t>(sizeof(protocol::BinarySample)),
-                                   ring_->size_bytes()};
+  const protocol::SampleRing offer{ring->capacity(), ring->format().record_size,
+                                   ring->size_bytes()};
   enqueue(client,
-          Chunk{std::make_shared<const std::string>(protocol::encode(offer)), false, ring_->fd()});
+          Chunk{std::make_shared<const std::string>(protocol::encode(offer)), false, ring->fd()});
+}
+
+void Server::leave_ring(const Client& client) {
+  if (watches_ring(client))
+    --ring_watchers_.at(static_cast<std::size_t>(client.watch.shm - 1));
 }
 
 bool Server::send_fd_chunk(Client& client) {
@@ -433,11 +441,21 @@ void Server::broadcast(const protocol::Message& message) {
 }
 
 void Server::publish_sample(const protocol::Sample& sample) {
-  if (ring_watchers_ > 0)  // one write and one FUTEX_WAKE, whatever the number of readers
-    ring_->publish(protocol::to_binary(sample, sample.raw_g.value_or(protocol::Vector3{})));
-  // One encoding per form: JSON with or without raw and tilt, binary.
+  // Every binary form (ring or socket, either version) is made from one ACS2 record.
+  std::optional<protocol::BinarySample> record;
+  const auto record_of_sample = [&]() -> const protocol::BinarySample& {
+    if (!record)
+      record = protocol::to_binary(sample, sample.raw_g.value_or(protocol::Vector3{}),
+                                   sample.gyro_raw_rad_s.value_or(protocol::Vector3{}));
+    return *record;
+  };
+  for (std::size_t i = 0; i < rings_.size(); ++i) {
+    if (ring_watchers_[i] > 0)  // one write and one FUTEX_WAKE, whatever the number of readers
+      rings_[i]->publish(record_of_sample());
+  }
+  // One encoding per form: JSON with or without raw and tilt, binary of either version.
   std::array<std::shared_ptr<const std::string>, 4> json_forms;
-  std::shared_ptr<const std::string> binary;
+  std::array<std::shared_ptr<const std::string>, 2> binary_forms;
   std::vector<ClientId> slow;
   for (auto& [id, client_ptr] : clients_) {
     Client& client = *client_ptr;
@@ -469,13 +487,16 @@ void Server::publish_sample(const protocol::Sample& sample) {
     client.dropped_in_a_row = 0;
     std::shared_ptr<const std::string>* bytes =
         client.watch.binary
-            ? &binary
+            ? &binary_forms.at(static_cast<std::size_t>(client.watch.binary - 1))
             : &json_forms[(client.watch.raw ? 1u : 0u) + (client.watch.tilt ? 2u : 0u)];
     if (!*bytes) {
-      if (client.watch.binary) {
-        const auto record = protocol::to_binary(sample, sample.raw_g.value_or(protocol::Vector3{}));
-        *bytes = std::make_shared<const std::string>(reinterpret_cast<const char*>(&record),
-                                                     sizeof record);
+      if (client.watch.binary == protocol::kBinaryRecordV2) {
+        const protocol::BinarySample& v2 = record_of_sample();
+        *bytes = std::make_shared<const std::string>(reinterpret_cast<const char*>(&v2), sizeof v2);
+      } else if (client.watch.binary == protocol::kBinaryRecordV1) {
+        const auto v1 = protocol::to_binary_v1(record_of_sample());
+        *bytes = std::make_shared<const std::string>(reinterpret_cast<const char*>(v1.data()),
+                                                     v1.size());
       } else {
         std::string text;
         text.reserve(256);
@@ -625,7 +646,7 @@ void Server::close_client(ClientId id, const char* why) {
     return;
   Client& client = *it->second;
   client.dead = true;
-  ring_watchers_ -= watches_ring(client) ? 1 : 0;
+  leave_ring(client);
   dead_.push_back(id);
   if (client.dropped_total > 0)
     spdlog::info("client {} {} ({} samples dropped)", id, why, client.dropped_total);
@@ -642,7 +663,7 @@ void Server::close_after_flush(Client& client, const char* why) {
     close_client(client.id, why);
     return;
   }
-  ring_watchers_ -= watches_ring(client) ? 1 : 0;
+  leave_ring(client);
   client.watch.enable = false;  // no more samples or broadcasts
   client.closing = true;
   client.closing_why = why;

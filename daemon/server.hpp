@@ -23,6 +23,7 @@
 // lasts, and when it ends, and counted in ServerStats. Connected clients are served throughout.
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <deque>
@@ -162,8 +163,11 @@ class Server {
   void drop_slow_client(Client& client);
   void reap();
   void send_now(Client& client, const protocol::Message& message);
-  // ?WATCH={"shm":true}: the ring (made on first use), offered with its memfd.
+  // ?WATCH={"shm":true} or {"shm":2}: the ring of that version (each made on first use),
+  // offered with its memfd.
   void offer_ring(Client& client);
+  // The client no longer reads its ring (closed, or a new WATCH).
+  void leave_ring(const Client& client);
   // Sends the front chunk that carries an fd (one sendmsg with SCM_RIGHTS); false if closed.
   bool send_fd_chunk(Client& client);
   static bool watches_ring(const Client& client) { return client.watch.enable && client.watch.shm; }
@@ -192,8 +196,10 @@ class Server {
   std::uint64_t event_serial_ = 1;  // counts ends of events
   std::vector<ClientId> dead_;
   std::vector<ClientId> pending_;
-  std::optional<protocol::SampleRingWriter> ring_;
-  int ring_watchers_ = 0;
+  // Index: ring version - 1. A version-1 ring (ACS1 records) only while a client from before
+  // protocol 1.6 watches one: with both kinds of clients each sample is published twice.
+  std::array<std::optional<protocol::SampleRingWriter>, 2> rings_;
+  std::array<int, 2> ring_watchers_{};
   SocketBatchSender sender_;
   std::vector<std::vector<iovec>> iov_storage_;  // per batch entry, reused
   std::vector<iovec> flush_iov_;                 // flush()'s own: batch entries may be in flight

@@ -6,7 +6,7 @@
 //   lost     samples the reading clients did not get (sequence gaps)
 // Arguments: clients, stalled clients (WATCH and never read), io_uring ([socket] io_uring).
 // BM_RingFanout: the same with every client reading the shared-memory sample ring
-// (?WATCH={"shm":true}), one thread per client as separate programs would; `paced` readers use
+// (?WATCH={"shm":2}), one thread per client as separate programs would; `paced` readers use
 // next_paced() (sleep to the daemon's cadence) instead of next() (FUTEX_WAIT).
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
@@ -217,7 +217,7 @@ void BM_RingFanout(benchmark::State& state) {
   std::vector<accelcal::protocol::SampleRingReader> rings;
   for (int i = 0; i < clients + stalled; ++i) {
     auto c = accelcal::protocol::Connection::connect(daemon.socket);
-    c.send_line("?WATCH={\"enable\":true,\"shm\":true};\n");
+    c.send_line("?WATCH={\"enable\":true,\"shm\":2};\n");
     if (!c.read_until<accelcal::protocol::SampleRing>(5s))
       std::abort();
     auto fd = c.take_received_fd();

@@ -95,8 +95,11 @@ class Readers {
   std::atomic<bool> stop_{false};
 };
 
+// Args: readers, ring version (2: ACS2 records in 96-byte slots; 1: ACS1 in 64-byte slots, the
+// record cut from the ACS2 one on each publish).
 void BM_Publish(benchmark::State& state) {
-  SampleRingWriter writer(4096);
+  SampleRingWriter writer(4096, state.range(1) == 1 ? accelcal::protocol::ring_layout::kSlotsV1
+                                                    : accelcal::protocol::ring_layout::kSlotsV2);
   Readers readers(writer, static_cast<int>(state.range(0)), false);
   BinarySample record;
   for (auto _ : state) {
@@ -107,7 +110,10 @@ void BM_Publish(benchmark::State& state) {
   state.counters["lost"] = static_cast<double>(readers.lost());
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_Publish)->Arg(0)->Arg(1)->Arg(64)->UseRealTime();
+BENCHMARK(BM_Publish)
+    ->ArgsProduct({{0, 1, 64}, {2, 1}})
+    ->ArgNames({"readers", "version"})
+    ->UseRealTime();
 
 void BM_Delivery1kHz(benchmark::State& state) {
   constexpr int kRecords = 3000;  // 3 s at 1 kHz

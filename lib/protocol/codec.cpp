@@ -140,9 +140,30 @@ json to_json(const History& m) {
   return {{"class", "HISTORY"}, {"entries", std::move(entries)}};
 }
 
+// A record version in WATCH: false, true (version 1, what a client before 1.6 reads) or 2.
+json record_version_json(int version) {
+  return version <= kBinaryRecordV1 ? json(version == kBinaryRecordV1) : json(version);
+}
+
+int record_version_from(const json& j, const char* key) {
+  const auto it = j.find(key);
+  if (it == j.end())
+    return 0;  // "shm" came with protocol 1.1: a 1.0 daemon leaves it out
+  if (it->is_boolean())
+    return it->get<bool>() ? kBinaryRecordV1 : 0;
+  if (it->is_number_integer() && it->get<std::int64_t>() >= 0 &&
+      it->get<std::int64_t>() <= kBinaryRecordV2)
+    return it->get<int>();
+  throw Error(fmt::format("WATCH field '{}'", key), "must be true, false, 1 or 2");
+}
+
 json to_json(const Watch& m) {
-  return {{"class", "WATCH"},   {"enable", m.enable}, {"raw", m.raw},
-          {"binary", m.binary}, {"shm", m.shm},       {"tilt", m.tilt}};
+  return {{"class", "WATCH"},
+          {"enable", m.enable},
+          {"raw", m.raw},
+          {"binary", record_version_json(m.binary)},
+          {"shm", record_version_json(m.shm)},
+          {"tilt", m.tilt}};
 }
 
 json to_json(const Level& m) {
@@ -406,10 +427,8 @@ Message decode(std::string_view line) {
   if (cls == "HISTORY")
     return history_from(j);
   if (cls == "WATCH")
-    // "shm" came with protocol 1.1: a 1.0 daemon leaves it out.
     return Watch{field<bool>(j, "WATCH", "enable"), field<bool>(j, "WATCH", "raw"),
-                 field<bool>(j, "WATCH", "binary"),
-                 optional_field<bool>(j, "WATCH", "shm").value_or(false),
+                 record_version_from(j, "binary"), record_version_from(j, "shm"),
                  optional_field<bool>(j, "WATCH", "tilt").value_or(false)};  // 1.3
   if (cls == "LEVEL")
     return Level{field<std::string>(j, "LEVEL", "event"),

@@ -12,6 +12,12 @@ namespace accelcal::protocol {
 
 namespace {
 
+// A record version as ?WATCH writes it: false, true (version 1, understood before 1.6) or 2.
+std::string record_version_text(int version) {
+  return version <= kBinaryRecordV1 ? (version == kBinaryRecordV1 ? "true" : "false")
+                                    : std::to_string(version);
+}
+
 constexpr std::array<std::pair<CommandKind, std::string_view>, 10> kCommandNames{{
     {CommandKind::kWatch, "WATCH"},
     {CommandKind::kPoll, "POLL"},
@@ -42,12 +48,23 @@ Watch parse_watch(std::string_view body, std::size_t column) {
   Watch watch;
   watch.enable = true;  // gpsd: ?WATCH={} enables
   for (const auto& [key, value] : j.items()) {
-    bool* target = key == "enable"   ? &watch.enable
-                   : key == "raw"    ? &watch.raw
-                   : key == "binary" ? &watch.binary
-                   : key == "shm"    ? &watch.shm
-                   : key == "tilt"   ? &watch.tilt
-                                     : nullptr;
+    if (key == "binary" || key == "shm") {
+      // A record version (1.6): true is 1 (ACS1, as before 1.6), 2 the records with the gyro.
+      int& target = key == "binary" ? watch.binary : watch.shm;
+      if (value.is_boolean())
+        target = value.get<bool>() ? kBinaryRecordV1 : 0;
+      else if (value.is_number_integer() && value.get<std::int64_t>() >= 0 &&
+               value.get<std::int64_t>() <= kBinaryRecordV2)
+        target = value.get<int>();
+      else
+        throw Error(fmt::format("?WATCH field '{}'", key),
+                    "must be true, false, 1 or 2 (the record version: 2 carries the gyro)");
+      continue;
+    }
+    bool* target = key == "enable" ? &watch.enable
+                   : key == "raw"  ? &watch.raw
+                   : key == "tilt" ? &watch.tilt
+                                   : nullptr;
     if (target == nullptr)
       throw Error(fmt::format("?WATCH field '{}'", key),
                   "unknown (expected enable, raw, binary, shm or tilt)");
@@ -179,13 +196,21 @@ Command parse_command(std::string_view line) {
   return command;
 }
 
+int record_version_for(const Version& daemon) {
+  return daemon.proto_major > 1 || (daemon.proto_major == 1 && daemon.proto_minor >= 6)
+             ? kBinaryRecordV2
+             : kBinaryRecordV1;
+}
+
 std::string format_command(const Command& command) {
   if (command.kind == CommandKind::kWatch)
-    // "tilt" only when asked: a daemon before 1.3 refuses a field it does not know.
-    return fmt::format(R"(?WATCH={{"enable":{},"raw":{},"binary":{},"shm":{}{}}};)"
-                       "\n",
-                       command.watch.enable, command.watch.raw, command.watch.binary,
-                       command.watch.shm, command.watch.tilt ? R"(,"tilt":true)" : "");
+    // "tilt" only when asked: a daemon before 1.3 refuses a field it does not know; version 1
+    // records as true: one before 1.6 refuses a number.
+    return fmt::format(
+        R"(?WATCH={{"enable":{},"raw":{},"binary":{},"shm":{}{}}};)"
+        "\n",
+        command.watch.enable, command.watch.raw, record_version_text(command.watch.binary),
+        record_version_text(command.watch.shm), command.watch.tilt ? R"(,"tilt":true)" : "");
   if (command.kind == CommandKind::kLevel) {
     switch (command.level.step) {
       case LevelRequest::Step::kLevel:

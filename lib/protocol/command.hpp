@@ -56,4 +56,8 @@ Command parse_command(std::string_view line);
 // The command as the line a client sends, ending in '\n'.
 std::string format_command(const Command& command);
 
+// The binary record version a client asks a daemon for (?WATCH "binary" or "shm"): 2 (ACS2,
+// with the gyro) from protocol 1.6 on, else 1 (a daemon before 1.6 refuses a number there).
+int record_version_for(const Version& daemon);
+
 }  // namespace accelcal::protocol

@@ -142,13 +142,26 @@ bool Connection::fill(std::chrono::steady_clock::time_point deadline) {
   }
 }
 
+std::optional<std::size_t> Connection::front_record_size() const {
+  if (buffer_.empty() || buffer_[0] != kBinarySampleMagic[0])
+    return 0;
+  if (buffer_.size() < kBinarySampleMagic.size())
+    return std::nullopt;
+  const std::size_t size =
+      binary_record_size(std::span<const char, 4>(buffer_.data(), kBinarySampleMagic.size()));
+  if (size == 0)
+    throw Error(path_, "corrupt binary sample record (its magic is neither ACS2 nor ACS1)");
+  return size;
+}
+
 std::optional<std::string> Connection::read_line(std::chrono::milliseconds timeout) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   for (;;) {
     // A binary record in front of the buffer is skipped by read_line (read() decodes it).
-    while (buffer_.size() >= sizeof(BinarySample) && buffer_[0] == kBinarySampleMagic[0])
-      buffer_.erase(0, sizeof(BinarySample));
-    if (buffer_.empty() || buffer_[0] != kBinarySampleMagic[0]) {
+    for (auto size = front_record_size(); size && *size > 0 && buffer_.size() >= *size;
+         size = front_record_size())
+      buffer_.erase(0, *size);
+    if (front_record_size() == std::size_t{0}) {
       const auto newline = buffer_.find('\n');
       if (newline != std::string::npos) {
         std::string line = buffer_.substr(0, newline);
@@ -164,10 +177,11 @@ std::optional<std::string> Connection::read_line(std::chrono::milliseconds timeo
 std::optional<Connection::RawItem> Connection::read_raw(std::chrono::milliseconds timeout) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   for (;;) {
-    if (!buffer_.empty() && buffer_[0] == kBinarySampleMagic[0]) {
-      if (buffer_.size() >= sizeof(BinarySample)) {
-        auto sample = from_binary(std::as_bytes(std::span(buffer_.data(), sizeof(BinarySample))));
-        buffer_.erase(0, sizeof(BinarySample));
+    const auto size = front_record_size();
+    if (size != std::size_t{0}) {
+      if (size && buffer_.size() >= *size) {
+        auto sample = from_binary(std::as_bytes(std::span(buffer_.data(), *size)));
+        buffer_.erase(0, *size);
         if (sample)
           return RawItem{std::move(*sample)};
         throw Error(path_, "corrupt binary sample record");

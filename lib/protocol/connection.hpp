@@ -61,6 +61,10 @@ class Connection {
   Connection(int fd, std::string path) : fd_(fd), path_(std::move(path)) {}
   // Reads more bytes into buffer_; false on timeout.
   bool fill(std::chrono::steady_clock::time_point deadline);
+  // Bytes of the binary record at the front of buffer_ (ACS2 or ACS1, by its magic): 0 if the
+  // front is a JSON line, nullopt while too few bytes have come to tell. Throws accelcal::Error
+  // on a magic that no record has.
+  std::optional<std::size_t> front_record_size() const;
 
   int fd_ = -1;
   std::string path_;

@@ -16,9 +16,10 @@ namespace accelcal::protocol {
 
 // Bumped: major on an incompatible change, minor when fields or classes are added.
 inline constexpr int kProtocolMajor = 1;
-inline constexpr int kProtocolMinor = 5;  // 1: WATCH shm, SAMPLE_RING; 2: HEALTH; 3: ?LEVEL, WATCH
+inline constexpr int kProtocolMinor = 6;  // 1: WATCH shm, SAMPLE_RING; 2: HEALTH; 3: ?LEVEL, WATCH
                                           // tilt, ?HISTORY, ?RESTORE; 4: SAMPLE gyro, gyro_raw;
-                                          // 5: HEALTH gyro_bias_dps
+                                          // 5: HEALTH gyro_bias_dps; 6: WATCH binary 2 and shm 2
+                                          // (ACS2 records with the gyro, ring version 2)
 
 using Vector3 = std::array<double, 3>;
 
@@ -136,12 +137,20 @@ struct History {
 };
 
 // The client's watch settings, echoed after ?WATCH.
+// Record versions, as ?WATCH's "binary" and "shm" ask for them (0: none; binary_sample.hpp).
+inline constexpr int kBinaryRecordV1 = 1;  // ACS1, the accelerometer only ("binary":true)
+inline constexpr int kBinaryRecordV2 = 2;  // ACS2, with the gyro ("binary":2, protocol 1.6)
+
 struct Watch {
   bool enable = false;
-  bool raw = false;     // include the driver reading (raw_g) in SAMPLE
-  bool binary = false;  // samples as binary records (binary_sample.hpp) instead of JSON
-  bool shm = false;     // samples in a shared-memory ring (sample_ring.hpp), none on the socket
-  bool tilt = false;    // SAMPLE carries roll_deg / pitch_deg while the sensor is still (JSON)
+  bool raw = false;  // include the driver reading (raw_g) in SAMPLE
+  // Samples as binary records (binary_sample.hpp) instead of JSON: 0 no, kBinaryRecordV1 (WATCH
+  // "binary":true, ACS1) or kBinaryRecordV2 ("binary":2, ACS2 with the gyro; protocol 1.6).
+  int binary = 0;
+  // Samples in a shared-memory ring (sample_ring.hpp), none on the socket: 0 no, 1 ("shm":true,
+  // ring version 1, ACS1 records) or 2 ("shm":2, version 2, ACS2 records; protocol 1.6).
+  int shm = 0;
+  bool tilt = false;  // SAMPLE carries roll_deg / pitch_deg while the sensor is still (JSON)
 };
 
 // Answer to ?LEVEL: the request was taken ("waiting": hold the carrier still), or its outcome

@@ -24,8 +24,9 @@ namespace accelcal::protocol {
 namespace {
 
 using ring_layout::Header;
-using ring_layout::kRecordWords;
-using ring_layout::Slot;
+using ring_layout::kMaxRecordWords;
+using ring_layout::kRecordOffset;
+using ring_layout::SlotFormat;
 
 constexpr const char* kMemfdName = "accelcald-samples";
 
@@ -35,11 +36,28 @@ Header& header_of(void* map) {
 const Header& header_of(const void* map) {
   return *static_cast<const Header*>(map);
 }
-Slot* slots_of(void* map) {
-  return reinterpret_cast<Slot*>(static_cast<std::byte*>(map) + sizeof(Header));
+// Slot n % capacity of the mapping: its sequence at offset 0, its record's words at offset 8
+// (ring_layout), objects the writer constructed in place.
+std::byte* slot_of(void* map, std::uint64_t n, std::uint32_t capacity, const SlotFormat& format) {
+  return static_cast<std::byte*>(map) + sizeof(Header) + (n & (capacity - 1)) * format.slot_size;
 }
-const Slot* slots_of(const void* map) {
-  return reinterpret_cast<const Slot*>(static_cast<const std::byte*>(map) + sizeof(Header));
+const std::byte* slot_of(const void* map, std::uint64_t n, std::uint32_t capacity,
+                         const SlotFormat& format) {
+  return static_cast<const std::byte*>(map) + sizeof(Header) +
+         (n & (capacity - 1)) * format.slot_size;
+}
+std::atomic<std::uint64_t>& sequence_of(std::byte* slot) {
+  return *std::launder(reinterpret_cast<std::atomic<std::uint64_t>*>(slot));
+}
+const std::atomic<std::uint64_t>& sequence_of(const std::byte* slot) {
+  return *std::launder(reinterpret_cast<const std::atomic<std::uint64_t>*>(slot));
+}
+std::atomic<std::uint32_t>& word_of(std::byte* slot, std::size_t i) {
+  return *std::launder(reinterpret_cast<std::atomic<std::uint32_t>*>(slot + kRecordOffset + 4 * i));
+}
+const std::atomic<std::uint32_t>& word_of(const std::byte* slot, std::size_t i) {
+  return *std::launder(
+      reinterpret_cast<const std::atomic<std::uint32_t>*>(slot + kRecordOffset + 4 * i));
 }
 
 // The kernel reads the word itself; std::atomic<std::uint32_t> is a plain 32-bit word in memory
@@ -96,9 +114,14 @@ void check_field(const char* field, std::uint32_t value, std::uint32_t expected)
 
 // --- writer ---------------------------------------------------------------------------------
 
-SampleRingWriter::SampleRingWriter(std::uint32_t capacity) : capacity_(capacity) {
+SampleRingWriter::SampleRingWriter(std::uint32_t capacity, const SlotFormat& format)
+    : capacity_(capacity), format_(format) {
   if (!is_power_of_two(capacity))
     throw Error("sample ring capacity", fmt::format("{} is not a power of two", capacity));
+  if (const auto known = ring_layout::slot_format(format.version);
+      !known || known->slot_size != format.slot_size || known->record_size != format.record_size)
+    throw Error("sample ring format",
+                fmt::format("version {} is not a known slot layout", format.version));
   fd_.reset(::memfd_create(kMemfdName, MFD_CLOEXEC | MFD_ALLOW_SEALING));
   if (!fd_)
     throw SystemError("sample ring", "memfd_create failed", errno);
@@ -112,14 +135,17 @@ SampleRingWriter::SampleRingWriter(std::uint32_t capacity) : capacity_(capacity)
   // The file is zero-filled: construct the objects in it (value-initialised: all zero).
   Header& header = *new (map) Header{};
   header.magic = kSampleRingMagic;
-  header.version = kSampleRingVersion;
+  header.version = format.version;
   header.header_size = sizeof(Header);
-  header.slot_size = sizeof(Slot);
-  header.record_size = sizeof(BinarySample);
+  header.slot_size = format.slot_size;
+  header.record_size = format.record_size;
   header.capacity = capacity;
-  Slot* slots = slots_of(map);
-  for (std::uint32_t i = 0; i < capacity; ++i)
-    new (&slots[i]) Slot{};
+  for (std::uint32_t i = 0; i < capacity; ++i) {
+    std::byte* slot = slot_of(map, i, capacity, format);
+    new (slot) std::atomic<std::uint64_t>(0);
+    for (std::size_t w = 0; w < format.record_size / 4; ++w)
+      new (slot + kRecordOffset + 4 * w) std::atomic<std::uint32_t>(0);
+  }
   // Sealed after our own writable mapping exists: F_SEAL_FUTURE_WRITE leaves it writable but
   // refuses every later writable mapping, write() and mprotect(PROT_WRITE) on this file.
   if (::fcntl(fd_.get(), F_ADD_SEALS,
@@ -135,6 +161,7 @@ SampleRingWriter::SampleRingWriter(SampleRingWriter&& other) noexcept
     : fd_(std::move(other.fd_)),
       map_(std::exchange(other.map_, nullptr)),
       capacity_(other.capacity_),
+      format_(other.format_),
       published_(other.published_) {}
 
 SampleRingWriter& SampleRingWriter::operator=(SampleRingWriter&& other) noexcept {
@@ -144,6 +171,7 @@ SampleRingWriter& SampleRingWriter::operator=(SampleRingWriter&& other) noexcept
     fd_ = std::move(other.fd_);
     map_ = std::exchange(other.map_, nullptr);
     capacity_ = other.capacity_;
+    format_ = other.format_;
     published_ = other.published_;
   }
   return *this;
@@ -155,15 +183,21 @@ SampleRingWriter::~SampleRingWriter() {
 }
 
 void SampleRingWriter::publish(const BinarySample& record) noexcept {
-  const auto words = std::bit_cast<std::array<std::uint32_t, kRecordWords>>(record);
+  auto words = std::bit_cast<std::array<std::uint32_t, kMaxRecordWords>>(record);
+  if (format_.record_size != sizeof(BinarySample)) {
+    const auto v1 = to_binary_v1(record);
+    std::memcpy(words.data(), v1.data(), v1.size());
+  }
+  const std::size_t count = format_.record_size / 4;
   const std::uint64_t n = published_;
-  Slot& slot = slots_of(map_)[n & (capacity_ - 1)];
+  std::byte* slot = slot_of(map_, n, capacity_, format_);
+  std::atomic<std::uint64_t>& sequence = sequence_of(slot);
   // Seqlock write: odd while writing; the release fence keeps the record's stores after it.
-  slot.sequence.store(2 * n + 1, std::memory_order_relaxed);
+  sequence.store(2 * n + 1, std::memory_order_relaxed);
   std::atomic_thread_fence(std::memory_order_release);
-  for (std::size_t i = 0; i < kRecordWords; ++i)
-    slot.words[i].store(words[i], std::memory_order_relaxed);
-  slot.sequence.store(2 * n + 2, std::memory_order_release);
+  for (std::size_t i = 0; i < count; ++i)
+    word_of(slot, i).store(words[i], std::memory_order_relaxed);
+  sequence.store(2 * n + 2, std::memory_order_release);
   published_ = n + 1;
   Header& header = header_of(map_);
   header.published_at_ns.store(monotonic_ns(), std::memory_order_relaxed);  // vDSO: no syscall
@@ -198,18 +232,24 @@ SampleRingReader::SampleRingReader(UniqueFd fd) {
       throw Error("sample ring header field 'magic'",
                   fmt::format("is \"{}\", expected \"{}\"", printable(header.magic),
                               printable(kSampleRingMagic)));
-    check_field("version", header.version, kSampleRingVersion);
+    const auto format = ring_layout::slot_format(header.version);
+    if (!format)
+      throw Error(
+          "sample ring header field 'version'",
+          fmt::format("is {}, expected {} or {} (a newer daemon than this reader?)", header.version,
+                      ring_layout::kSlotsV2.version, ring_layout::kSlotsV1.version));
     check_field("header_size", header.header_size, sizeof(Header));
-    check_field("slot_size", header.slot_size, sizeof(Slot));
-    check_field("record_size", header.record_size, sizeof(BinarySample));
+    check_field("slot_size", header.slot_size, format->slot_size);
+    check_field("record_size", header.record_size, format->record_size);
     if (!is_power_of_two(header.capacity))
       throw Error("sample ring header field 'capacity'",
                   fmt::format("{} is not a power of two", header.capacity));
-    const std::size_t needed = ring_layout::file_size(header.capacity);
+    const std::size_t needed = ring_layout::file_size(header.capacity, *format);
     if (file_bytes < needed)
       throw Error("sample ring file size", fmt::format("{} bytes, but capacity {} needs {}",
                                                        file_bytes, header.capacity, needed));
     capacity_ = header.capacity;
+    format_ = *format;
   } catch (...) {
     ::munmap(map, map_size_);
     map_ = nullptr;
@@ -224,6 +264,7 @@ SampleRingReader::SampleRingReader(SampleRingReader&& other) noexcept
     : map_(std::exchange(other.map_, nullptr)),
       map_size_(other.map_size_),
       capacity_(other.capacity_),
+      format_(other.format_),
       next_(other.next_),
       lost_(other.lost_),
       last_publish_ns_(other.last_publish_ns_),
@@ -236,6 +277,7 @@ SampleRingReader& SampleRingReader::operator=(SampleRingReader&& other) noexcept
     map_ = std::exchange(other.map_, nullptr);
     map_size_ = other.map_size_;
     capacity_ = other.capacity_;
+    format_ = other.format_;
     next_ = other.next_;
     lost_ = other.lost_;
     last_publish_ns_ = other.last_publish_ns_;
@@ -250,17 +292,18 @@ SampleRingReader::~SampleRingReader() {
 }
 
 std::optional<BinarySample> SampleRingReader::try_read(std::uint64_t n) const noexcept {
-  const Slot& slot = slots_of(map_)[n & (capacity_ - 1)];
+  const std::byte* slot = slot_of(map_, n, capacity_, format_);
+  const std::atomic<std::uint64_t>& sequence = sequence_of(slot);
   const std::uint64_t complete = 2 * n + 2;
   // Seqlock read: the acquire load orders the copy after it, the acquire fence orders the copy
   // before the second load; the same even sequence before and after means nothing overwrote it.
-  if (slot.sequence.load(std::memory_order_acquire) != complete)
+  if (sequence.load(std::memory_order_acquire) != complete)
     return std::nullopt;
-  std::array<std::uint32_t, kRecordWords> words;
-  for (std::size_t i = 0; i < kRecordWords; ++i)
-    words[i] = slot.words[i].load(std::memory_order_relaxed);
+  std::array<std::uint32_t, kMaxRecordWords> words{};  // an ACS1 record leaves the gyro zero
+  for (std::size_t i = 0; i < format_.record_size / 4; ++i)
+    words[i] = word_of(slot, i).load(std::memory_order_relaxed);
   std::atomic_thread_fence(std::memory_order_acquire);
-  if (slot.sequence.load(std::memory_order_relaxed) != complete)
+  if (sequence.load(std::memory_order_relaxed) != complete)
     return std::nullopt;
   return std::bit_cast<BinarySample>(words);
 }

@@ -19,19 +19,20 @@
 namespace accelcal::protocol {
 
 inline constexpr std::array<char, 4> kSampleRingMagic{'A', 'C', 'R', '1'};
-inline constexpr std::uint32_t kSampleRingVersion = 1;
 inline constexpr std::uint32_t kSampleRingDefaultCapacity = 4096;
 
 namespace ring_layout {
 
-// The mapped file: one Header, then `capacity` Slots. Record number n (0, 1, 2, ... in the order
+// The mapped file: one Header, then `capacity` slots. Record number n (0, 1, 2, ... in the order
 // published) lives in slot n % capacity. All fields little-endian (all supported targets are).
+// The header's `version` says what the slots hold: ACS2 records in 96-byte slots (version 2,
+// protocol 1.6, ?WATCH={"shm":2}) or ACS1 records in 64-byte slots (version 1, "shm":true).
 struct Header {
   std::array<char, 4> magic;                  // 0  "ACR1"
-  std::uint32_t version;                      // 4  kSampleRingVersion
+  std::uint32_t version;                      // 4  SlotFormat::version
   std::uint32_t header_size;                  // 8  offset of slot 0 (64)
-  std::uint32_t slot_size;                    // 12 bytes per slot (64)
-  std::uint32_t record_size;                  // 16 sizeof(BinarySample) (56)
+  std::uint32_t slot_size;                    // 12 bytes per slot
+  std::uint32_t record_size;                  // 16 bytes of the record in a slot
   std::uint32_t capacity;                     // 20 slots, a power of two
   std::atomic<std::uint64_t> published;       // 24 records published so far
   std::atomic<std::uint32_t> futex_word;      // 32 low 32 bits of `published`; readers FUTEX_WAIT
@@ -40,29 +41,44 @@ struct Header {
   std::array<std::uint32_t, 4> reserved;      // 48 zero
 };
 
-// A seqlock: `sequence` is 2n+1 while record n is being written, 2n+2 once it is complete. The
-// record is kept as 32-bit words so that reading it while it is overwritten is a relaxed atomic
-// load (defined behaviour), not a data race; the sequence check then discards such a copy.
-inline constexpr std::size_t kRecordWords = sizeof(BinarySample) / sizeof(std::uint32_t);
-struct Slot {
-  std::atomic<std::uint64_t> sequence;                         // 0
-  std::array<std::atomic<std::uint32_t>, kRecordWords> words;  // 8: the BinarySample
+// A slot is a seqlock: a std::atomic<std::uint64_t> `sequence` at offset 0, 2n+1 while record n
+// is being written and 2n+2 once it is complete, then the record at offset 8, kept as 32-bit
+// words so that reading it while it is overwritten is a relaxed atomic load (defined
+// behaviour), not a data race; the sequence check then discards such a copy.
+inline constexpr std::size_t kRecordOffset = 8;
+struct SlotFormat {
+  std::uint32_t version;
+  std::uint32_t slot_size;
+  std::uint32_t record_size;
 };
+inline constexpr SlotFormat kSlotsV2{2, 96, sizeof(BinarySample)};
+inline constexpr SlotFormat kSlotsV1{1, 64, kBinarySampleV1Size};
+// The format of ring version `version`; nullopt for a version this library does not know.
+constexpr std::optional<SlotFormat> slot_format(std::uint32_t version) {
+  if (version == kSlotsV2.version)
+    return kSlotsV2;
+  if (version == kSlotsV1.version)
+    return kSlotsV1;
+  return std::nullopt;
+}
+inline constexpr std::size_t kMaxRecordWords = sizeof(BinarySample) / sizeof(std::uint32_t);
 
 static_assert(std::atomic<std::uint64_t>::is_always_lock_free &&
                   std::atomic<std::int64_t>::is_always_lock_free &&
                   std::atomic<std::uint32_t>::is_always_lock_free,
               "the ring is shared between processes: its atomics must not hide a lock");
-static_assert(sizeof(BinarySample) % sizeof(std::uint32_t) == 0);
+static_assert(sizeof(BinarySample) % sizeof(std::uint32_t) == 0 &&
+              kBinarySampleV1Size % sizeof(std::uint32_t) == 0);
+static_assert(kRecordOffset + kSlotsV2.record_size <= kSlotsV2.slot_size &&
+              kRecordOffset + kSlotsV1.record_size <= kSlotsV1.slot_size &&
+              kSlotsV2.slot_size % 8 == 0 && kSlotsV1.slot_size % 8 == 0);
 static_assert(sizeof(Header) == 64 && offsetof(Header, published) == 24 &&
                   offsetof(Header, futex_word) == 32 && offsetof(Header, published_at_ns) == 40,
               "documented layout in docs/protocol.md");
-static_assert(sizeof(Slot) == 64 && offsetof(Slot, words) == 8,
-              "documented layout in docs/protocol.md");
 
-// Bytes of the file for `capacity` slots.
-constexpr std::size_t file_size(std::uint32_t capacity) {
-  return sizeof(Header) + std::size_t{capacity} * sizeof(Slot);
+// Bytes of the file for `capacity` slots of `format`.
+constexpr std::size_t file_size(std::uint32_t capacity, const SlotFormat& format = kSlotsV2) {
+  return sizeof(Header) + std::size_t{capacity} * format.slot_size;
 }
 
 }  // namespace ring_layout
@@ -73,9 +89,11 @@ constexpr std::size_t file_size(std::uint32_t capacity) {
 // Move-only; one writer thread.
 class SampleRingWriter {
  public:
-  // `capacity` in records, a power of two (else accelcal::Error). Throws accelcal::SystemError
-  // naming the call that failed.
-  explicit SampleRingWriter(std::uint32_t capacity = kSampleRingDefaultCapacity);
+  // `capacity` in records, a power of two (else accelcal::Error); `format` the slots'
+  // (ring_layout::kSlotsV2 or kSlotsV1). Throws accelcal::SystemError naming the call that
+  // failed.
+  explicit SampleRingWriter(std::uint32_t capacity = kSampleRingDefaultCapacity,
+                            const ring_layout::SlotFormat& format = ring_layout::kSlotsV2);
   SampleRingWriter(SampleRingWriter&& other) noexcept;
   SampleRingWriter& operator=(SampleRingWriter&& other) noexcept;
   SampleRingWriter(const SampleRingWriter&) = delete;
@@ -83,28 +101,31 @@ class SampleRingWriter {
   ~SampleRingWriter();
 
   // Lock-free; no system call but one FUTEX_WAKE (readers cannot tell the writer they wait:
-  // their mapping is read-only). Safe on the real-time sample path.
+  // their mapping is read-only). Safe on the real-time sample path. A version-1 ring stores
+  // the record's first 56 bytes as an ACS1 record (to_binary_v1).
   void publish(const BinarySample& record) noexcept;
 
   int fd() const noexcept { return fd_.get(); }  // to pass with SCM_RIGHTS; this keeps owning it
   std::uint32_t capacity() const noexcept { return capacity_; }
-  std::size_t size_bytes() const noexcept { return ring_layout::file_size(capacity_); }
+  std::size_t size_bytes() const noexcept { return ring_layout::file_size(capacity_, format_); }
+  const ring_layout::SlotFormat& format() const noexcept { return format_; }
   std::uint64_t published() const noexcept { return published_; }
 
  private:
   UniqueFd fd_;
   void* map_ = nullptr;
   std::uint32_t capacity_ = 0;
+  ring_layout::SlotFormat format_ = ring_layout::kSlotsV2;
   std::uint64_t published_ = 0;  // the writer's own copy of the header's counter
 };
 
 // Reader side (clients). Move-only; one thread per reader (any number of readers per ring).
 class SampleRingReader {
  public:
-  // Maps `fd` PROT_READ, MAP_SHARED and validates the header (magic, version, sizes, capacity,
-  // file size) and that the file is sealed against shrinking: throws accelcal::Error naming the
-  // field that is wrong, accelcal::SystemError if fstat or mmap fails. The fd is closed once
-  // mapped.
+  // Maps `fd` PROT_READ, MAP_SHARED and validates the header (magic, a known version, its
+  // sizes, capacity, file size) and that the file is sealed against shrinking: throws
+  // accelcal::Error naming the field that is wrong, accelcal::SystemError if fstat or mmap fails.
+  // The fd is closed once mapped.
   explicit SampleRingReader(UniqueFd fd);
   SampleRingReader(SampleRingReader&& other) noexcept;
   SampleRingReader& operator=(SampleRingReader&& other) noexcept;
@@ -116,7 +137,9 @@ class SampleRingReader {
   // nullopt on timeout. A new reader starts with the first record published after it was made
   // (it does not replay the backlog, nor return a newest record that may be stale). If
   // the writer lapped the reader, it resumes at the oldest record still in the ring and adds the
-  // records it skipped to lost(). Never returns a torn record.
+  // records it skipped to lost(). Never returns a torn record. A version-1 ring's ACS1 record
+  // comes as the ACS2 record it is the front of (magic kBinarySampleMagicV1, no gyro flag, gyro
+  // fields zero).
   std::optional<BinarySample> next(std::chrono::milliseconds timeout);
 
   // Like next(), but this reader never waits in FUTEX_WAIT while the writer keeps its pace, so
@@ -133,6 +156,7 @@ class SampleRingReader {
   // Number of the record the next call to next() returns (records count from 0).
   std::uint64_t position() const noexcept { return next_; }
   std::uint32_t capacity() const noexcept { return capacity_; }
+  const ring_layout::SlotFormat& format() const noexcept { return format_; }
 
  private:
   // Copies record n if its slot still holds it complete; nullopt if it was overwritten.
@@ -146,6 +170,7 @@ class SampleRingReader {
   const void* map_ = nullptr;
   std::size_t map_size_ = 0;
   std::uint32_t capacity_ = 0;
+  ring_layout::SlotFormat format_ = ring_layout::kSlotsV2;
   std::uint64_t next_ = 0;
   std::uint64_t lost_ = 0;
   std::int64_t last_publish_ns_ = 0;  // next_paced(): the latest publish time seen

@@ -2,9 +2,11 @@
 // keep working as the protocol grows.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -19,11 +21,13 @@ const std::filesystem::path kPython = "/usr/bin/python3";
 const std::filesystem::path kClient =
     std::filesystem::path(ACCELCAL_SOURCE_DIR) / "tools/python/accelcal_client.py";
 
-// One line the client prints for a sample: "seq t_mono ax ay az m/s^2 |a| N [(uncalibrated)]".
+// One line the client prints for a sample:
+// "seq t_mono ax ay az m/s^2 |a| N [gyro gx gy gz rad/s] [(uncalibrated)]".
 struct PrintedSample {
   unsigned long long seq = 0;
   double magnitude = 0.0;
   bool uncalibrated = false;
+  std::optional<std::array<double, 3>> gyro;
 };
 
 std::vector<PrintedSample> printed_samples(const std::string& out) {
@@ -35,8 +39,15 @@ std::vector<PrintedSample> printed_samples(const std::string& out) {
     EXPECT_NE(bar, std::string::npos) << "not a sample line: " << line;
     if (bar == std::string::npos)
       continue;
-    samples.push_back({std::stoull(line), std::stod(line.substr(bar + 4)),
-                       line.find("(uncalibrated)") != std::string::npos});
+    PrintedSample s{std::stoull(line), std::stod(line.substr(bar + 4)),
+                    line.find("(uncalibrated)") != std::string::npos, std::nullopt};
+    if (const auto g = line.find("gyro "); g != std::string::npos) {
+      std::istringstream rates(line.substr(g + 5));
+      std::array<double, 3> r{};
+      rates >> r[0] >> r[1] >> r[2];
+      s.gyro = r;
+    }
+    samples.push_back(s);
   }
   return samples;
 }
@@ -88,6 +99,40 @@ TEST_F(PythonClient, ReadsConsecutiveSamplesFromTheSharedMemoryRing) {
           << "the Python ring reader skipped or repeated";
     }
   }
+}
+
+// With the gyro on, the client asks a 1.6 daemon for ring version 2 and prints the rates; on
+// the socket it prints SAMPLE's gyro. Lying still, the raw rate is the sim's zero-rate offset
+// (within the datasheet's 20 deg/s), the same on both paths to the printed precision.
+TEST_F(PythonClient, PrintsTheGyroFromTheRingAndTheSocket) {
+  std::string config = fast_sim_config(dir_.path());
+  config.replace(config.find("[sensor]\n"), 9, "[sensor]\ngyro = true\n");
+  DaemonProcess daemon(dir_.path(), config);
+  ASSERT_TRUE(daemon.wait_ready()) << daemon.log();
+  const double twenty_dps = 20.0 * 3.14159265358979 / 180.0;
+  std::array<double, 3> ring_mean{}, socket_mean{};
+  for (const bool shm : {true, false}) {
+    std::vector<std::string> args{"--count", "50"};
+    if (shm)
+      args.insert(args.begin(), "--shm");
+    const ProgramRun run = run_client(daemon.socket_path().string(), args);
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    const auto samples = printed_samples(run.out);
+    ASSERT_EQ(samples.size(), 50u);
+    auto& mean = shm ? ring_mean : socket_mean;
+    for (const auto& s : samples) {
+      ASSERT_TRUE(s.gyro) << (shm ? "ring" : "socket") << ": no gyro printed";
+      for (int axis = 0; axis < 3; ++axis) {
+        EXPECT_LT(std::abs((*s.gyro)[axis]), twenty_dps);
+        mean[axis] += (*s.gyro)[axis] / 50.0;
+      }
+    }
+  }
+  // Noise 0.05 deg/s per sample at 100 Hz: two means of 50 agree within 0.03 deg/s (5e-4 rad/s).
+  for (int axis = 0; axis < 3; ++axis)
+    EXPECT_NEAR(ring_mean[axis], socket_mean[axis], 5e-4) << axis;
+  // The offset is not zero (a true error): what the reader printed is the rate, not a blank.
+  EXPECT_GT(std::abs(ring_mean[0]) + std::abs(ring_mean[1]) + std::abs(ring_mean[2]), 1e-3);
 }
 
 // The chip is gone from 1 simulated second on (0.05 s of wall time at x20) for good: the daemon

@@ -79,6 +79,37 @@ TEST(BridgeBroker, RetainedStateReachesALateSubscriberAndOfflineOnStop) {
   EXPECT_EQ(offline->payload, "false");
 }
 
+// The gyro on ([sensor] gyro = true): the bridge asks a 1.6 daemon for ACS2 records, and each
+// batch row carries the corrected rate after the acceleration, with gyro_mean beside mean.
+TEST(BridgeBroker, TheGyroReachesTheBatchesWhenTheDaemonHasIt) {
+  TempDir dir("accelcal-mqtt");
+  std::string config = realtime_sim_config(dir.path(), 100);
+  config.replace(config.find("[sensor]\n"), 9, "[sensor]\ngyro = true\n");
+  DaemonProcess daemon(dir.path(), config);
+  ASSERT_TRUE(daemon.wait_ready());
+  MosquittoBroker broker(dir / "broker");
+  auto bridge =
+      start_bridge(dir.path(), "bridge", bridge_config(daemon.socket_path(), broker.port(), "b1"));
+  MqttSubscriber sub(broker.port(), kBase + "b1/samples", transient("gyro"));
+  auto batch = sub.wait_for_topic(kBase + "b1/samples", 10s);
+  ASSERT_TRUE(batch) << bridge->log();
+  const auto b = nlohmann::json::parse(batch->payload);
+  ASSERT_GT(b.at("count").get<int>(), 0);
+  const double twenty_dps = 20.0 * 3.14159265358979 / 180.0;
+  for (const auto& row : b.at("samples")) {
+    ASSERT_EQ(row.size(), 8u) << row.dump();
+    for (int axis = 0; axis < 3; ++axis)  // still: the zero-rate offset, within the datasheet's
+      EXPECT_LT(std::abs(row[5 + axis].get<double>()), twenty_dps);
+  }
+  ASSERT_TRUE(b.contains("gyro_mean")) << batch->payload;
+  double mean_z = 0.0;
+  for (const auto& row : b.at("samples"))
+    mean_z += row[7].get<double>() / static_cast<double>(b.at("samples").size());
+  EXPECT_NEAR(b.at("gyro_mean")[2].get<double>(), mean_z, 1e-6);
+  bridge->signal(SIGTERM);
+  EXPECT_EQ(bridge->wait_exit(10s), 0) << bridge->log();
+}
+
 TEST(BridgeBroker, BrokerDownAtStartThenUp) {
   TempDir dir("accelcal-mqtt");
   DaemonProcess daemon(dir.path(), realtime_sim_config(dir.path(), 50));

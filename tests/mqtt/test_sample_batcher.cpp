@@ -57,6 +57,36 @@ TEST(SampleBatcher, MeanSummarisesThePeriod) {
   EXPECT_DOUBLE_EQ(j.at("max")[0].get<double>(), 1.0);
 }
 
+// With the gyro on (ACS2 records from a 1.6 daemon), batch rows gain the corrected rate and
+// both modes a gyro_mean; without it nothing changes (rows of 5, no gyro_mean).
+TEST(SampleBatcher, TheGyroGoesIntoRowsAndMeans) {
+  auto with_gyro = [](std::uint64_t seq, double wz) {
+    protocol::Sample s = sample(seq, {0, 0, 9.8});
+    s.gyro_rad_s = protocol::Vector3{0.01, -0.02, wz};
+    return s;
+  };
+  SampleBatcher batch(BatchMode::kBatch, 2);
+  EXPECT_FALSE(batch.add(with_gyro(1, 0.5)));
+  const auto full = batch.add(with_gyro(2, 1.5));
+  ASSERT_TRUE(full);
+  const auto j = nlohmann::json::parse(full->payload);
+  ASSERT_EQ(j.at("samples")[1].size(), 8u);
+  EXPECT_DOUBLE_EQ(j.at("samples")[1][7].get<double>(), 1.5);
+  EXPECT_DOUBLE_EQ(j.at("samples")[0][6].get<double>(), -0.02);
+  EXPECT_NEAR(j.at("gyro_mean")[2].get<double>(), 1.0, 1e-9);
+  batch.add(sample(3, {0, 0, 9.8}));  // no gyro
+  const auto plain = nlohmann::json::parse(batch.flush()->payload);
+  EXPECT_EQ(plain.at("samples")[0].size(), 5u);
+  EXPECT_FALSE(plain.contains("gyro_mean")) << "the previous batch's sums were reset";
+
+  SampleBatcher mean(BatchMode::kMean, 1);
+  for (std::uint64_t i = 0; i < 10; ++i)
+    mean.add(with_gyro(i, static_cast<double>(i)));
+  const auto m = nlohmann::json::parse(mean.flush()->payload);
+  EXPECT_NEAR(m.at("gyro_mean")[2].get<double>(), 4.5, 1e-9);
+  EXPECT_NEAR(m.at("gyro_mean")[0].get<double>(), 0.01, 1e-9);
+}
+
 TEST(SampleBatcher, TiltFromTheAccelerationVector) {
   EXPECT_NEAR(tilt_of({0, 0, 9.8}).tilt_deg, 0.0, 1e-9);
   EXPECT_NEAR(tilt_of({9.8, 0, 0}).tilt_deg, 90.0, 1e-9);

@@ -110,11 +110,22 @@ TEST(Codec, SampleCarriesTheTiltOnlyWhenAskedAndKnown) {
   EXPECT_EQ(lb.event, "stored");
   EXPECT_DOUBLE_EQ(*lb.pitch_deg, 1.8);
   EXPECT_EQ(std::string(class_name(lb)), "LEVEL");
-  EXPECT_TRUE(std::get<Watch>(decode(encode(Watch{true, false, false, false, true}))).tilt);
+  EXPECT_TRUE(std::get<Watch>(decode(encode(Watch{true, false, 0, 0, true}))).tilt);
   // A 1.1 daemon's WATCH has no tilt: false.
   EXPECT_FALSE(
       std::get<Watch>(decode(R"({"class":"WATCH","enable":true,"raw":false,"binary":false})"))
           .tilt);
+  // Record versions (1.6): version 1 is written true, as a client before 1.6 reads it.
+  const std::string v1 = encode(Watch{true, false, kBinaryRecordV1, kBinaryRecordV1, false});
+  EXPECT_NE(v1.find(R"("binary":true)"), std::string::npos) << v1;
+  EXPECT_NE(v1.find(R"("shm":true)"), std::string::npos) << v1;
+  const std::string v2 = encode(Watch{true, false, kBinaryRecordV2, kBinaryRecordV2, false});
+  EXPECT_NE(v2.find(R"("binary":2)"), std::string::npos) << v2;
+  const Watch back2 = std::get<Watch>(decode(v2));
+  EXPECT_EQ(back2.binary, kBinaryRecordV2);
+  EXPECT_EQ(back2.shm, kBinaryRecordV2);
+  EXPECT_EQ(std::get<Watch>(decode(v1)).binary, kBinaryRecordV1);
+  EXPECT_THROW(decode(R"({"class":"WATCH","enable":true,"raw":false,"binary":3})"), Error);
 }
 
 // STATUS carries every driver and server counter by name (issue 11 item 7).
@@ -248,25 +259,70 @@ TEST(Codec, DecodeNamesWhatIsWrong) {
   EXPECT_THROW(decode("{not json"), Error);
 }
 
+float float_at(std::span<const std::byte> bytes, std::size_t offset) {
+  float value = 0;
+  std::memcpy(&value, bytes.data() + offset, sizeof value);
+  return value;
+}
+
 TEST(BinarySample, RecordMatchesTheDocumentedLayout) {
-  const Sample s = example_sample();
-  const BinarySample record = to_binary(s, *s.raw_g);
-  std::array<std::byte, sizeof(BinarySample)> bytes{};
+  Sample s = example_sample();
+  s.gyro_rad_s = Vector3{0.25, -0.5, 0.125};
+  const Vector3 gyro_raw{0.3, -0.6, 0.15};
+  const BinarySample record = to_binary(s, *s.raw_g, gyro_raw);
+  std::array<std::byte, 80> bytes{};
+  ASSERT_EQ(sizeof record, bytes.size());
   std::memcpy(bytes.data(), &record, sizeof record);
-  EXPECT_EQ(static_cast<char>(bytes[0]), 'A');
+  EXPECT_EQ(std::string(reinterpret_cast<const char*>(bytes.data()), 4), "ACS2");
+  std::uint32_t flags = 0;
+  std::memcpy(&flags, bytes.data() + 4, 4);
+  EXPECT_EQ(flags, 0b111u);  // calibrated, temp_c, gyro
   std::uint64_t seq = 0;
   std::memcpy(&seq, bytes.data() + 8, 8);
   EXPECT_EQ(seq, s.seq);
-  float az = 0;
-  std::memcpy(&az, bytes.data() + 24 + 8, 4);
-  EXPECT_FLOAT_EQ(az, 0.5f);
+  EXPECT_FLOAT_EQ(float_at(bytes, 24 + 8), 0.5f);
+  EXPECT_FLOAT_EQ(float_at(bytes, 36 + 4), -1.0001f);
+  EXPECT_FLOAT_EQ(float_at(bytes, 56 + 4), -0.5f);
+  EXPECT_FLOAT_EQ(float_at(bytes, 68 + 8), 0.15f);
   const auto back = from_binary(bytes);
   ASSERT_TRUE(back);
   EXPECT_EQ(back->t_mono_ns, s.t_mono_ns);
   EXPECT_TRUE(back->calibrated);
   EXPECT_FLOAT_EQ(static_cast<float>(*back->temp_c), 31.25f);
+  ASSERT_TRUE(back->gyro_rad_s && back->gyro_raw_rad_s);
+  EXPECT_FLOAT_EQ(static_cast<float>((*back->gyro_rad_s)[2]), 0.125f);
+  EXPECT_FLOAT_EQ(static_cast<float>((*back->gyro_raw_rad_s)[0]), 0.3f);
+  EXPECT_FALSE(from_binary(std::span(bytes).first(79)));  // cut short
   bytes[0] = std::byte{'{'};
   EXPECT_FALSE(from_binary(bytes));
+}
+
+// ACS1, for clients before protocol 1.6: the first 56 bytes of ACS2, magic "ACS1", no gyro.
+TEST(BinarySample, VersionOneIsTheFrontOfVersionTwo) {
+  Sample s = example_sample();
+  s.gyro_rad_s = Vector3{0.25, -0.5, 0.125};
+  const BinarySample record = to_binary(s, *s.raw_g, {0.3, -0.6, 0.15});
+  const auto v1 = to_binary_v1(record);
+  ASSERT_EQ(v1.size(), 56u);
+  EXPECT_EQ(std::string(reinterpret_cast<const char*>(v1.data()), 4), "ACS1");
+  std::uint32_t flags = 0;
+  std::memcpy(&flags, v1.data() + 4, 4);
+  EXPECT_EQ(flags, 0b011u);
+  EXPECT_EQ(std::memcmp(v1.data() + 8, reinterpret_cast<const std::byte*>(&record) + 8, 48), 0);
+  EXPECT_EQ(
+      binary_record_size(std::span<const char, 4>(reinterpret_cast<const char*>(v1.data()), 4)),
+      56u);
+  const auto back = from_binary(v1);
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->seq, s.seq);
+  EXPECT_FLOAT_EQ(static_cast<float>(back->acc_mps2[2]), 0.5f);
+  EXPECT_FALSE(back->gyro_rad_s);
+  EXPECT_FALSE(back->gyro_raw_rad_s);
+  // Without a gyro reading, ACS2 says so too.
+  s.gyro_rad_s.reset();
+  const BinarySample no_gyro = to_binary(s, *s.raw_g, {});
+  EXPECT_EQ(no_gyro.flags & kBinaryFlagHasGyro, 0u);
+  EXPECT_FALSE(from_binary(std::as_bytes(std::span(&no_gyro, 1)))->gyro_rad_s);
 }
 
 TEST(Codec, UnboundedPredictedErrorIsLeftOutNeverNull) {

@@ -40,11 +40,31 @@ TEST(Command, WatchTakesItsJsonAndKeepsDefaults) {
   // What a client sends is what the daemon parses.
   Command c;
   c.kind = CommandKind::kWatch;
-  c.watch = {true, false, true};
+  c.watch = {true, false, kBinaryRecordV1};
   std::string line = format_command(c);
   line.pop_back();
+  EXPECT_NE(line.find(R"("binary":true)"), std::string::npos) << line;  // a 1.5 daemon's word
   const Command back = parse_command(line);
-  EXPECT_TRUE(back.watch.enable && back.watch.binary && !back.watch.raw);
+  EXPECT_TRUE(back.watch.enable && back.watch.binary == kBinaryRecordV1 && !back.watch.raw);
+  // Record version 2 (1.6): the records with the gyro.
+  c.watch = {true, false, kBinaryRecordV2, kBinaryRecordV2};
+  line = format_command(c);
+  line.pop_back();
+  const Command back2 = parse_command(line);
+  EXPECT_EQ(back2.watch.binary, kBinaryRecordV2);
+  EXPECT_EQ(back2.watch.shm, kBinaryRecordV2);
+  EXPECT_EQ(parse_command(R"(?WATCH={"binary":1})").watch.binary, kBinaryRecordV1);
+  EXPECT_EQ(parse_command(R"(?WATCH={"shm":false})").watch.shm, 0);
+  for (const char* bad : {R"(?WATCH={"binary":3})", R"(?WATCH={"binary":-1})",
+                          R"(?WATCH={"shm":"2"})", R"(?WATCH={"binary":1.5})"}) {
+    try {
+      (void)parse_command(bad);
+      ADD_FAILURE() << bad << " was taken";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("must be true, false, 1 or 2"), std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 TEST(Command, LevelTakesItsStepAndRoundTrips) {

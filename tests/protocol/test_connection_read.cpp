@@ -36,13 +36,19 @@ void write_all(int fd, const std::string& bytes) {
   ASSERT_EQ(::write(fd, bytes.data(), bytes.size()), static_cast<ssize_t>(bytes.size()));
 }
 
-std::string record_bytes(std::uint64_t seq, float x) {
+// An ACS2 record (with a gyro reading), or the ACS1 record of the same sample.
+std::string record_bytes(std::uint64_t seq, float x, bool version_one = false) {
   Sample s;
   s.seq = seq;
   s.t_mono_ns = static_cast<std::int64_t>(seq) * 1'000'000;
   s.acc_mps2 = {x, 0.0, 9.8};
+  s.gyro_rad_s = Vector3{0.0, 0.0, x};
   s.calibrated = true;
-  const BinarySample record = to_binary(s, {0.1, 0.0, 1.0});
+  const BinarySample record = to_binary(s, {0.1, 0.0, 1.0}, {0.0, 0.0, x});
+  if (version_one) {
+    const auto v1 = to_binary_v1(record);
+    return std::string(reinterpret_cast<const char*>(v1.data()), v1.size());
+  }
   std::string out(sizeof record, '\0');
   std::memcpy(out.data(), &record, sizeof record);
   return out;
@@ -108,6 +114,32 @@ TEST(ConnectionRead, ReadDecodesTheSameStreamAndNamesAMalformedLine) {
     EXPECT_NE(std::string(e.what()).find("malformed line from accelcald"), std::string::npos)
         << e.what();
   }
+}
+
+// A relay may see both versions (records of a 1.5 daemon, then of a 1.6 one): each is cut at
+// its own length, even when the magic itself arrives in pieces.
+TEST(ConnectionRead, RecordsOfBothVersionsAreCutAtTheirOwnLength) {
+  auto [client, daemon] = connected_pair();
+  const std::string stream = record_bytes(1, 0.5f, true) + record_bytes(2, -0.25f) + kStatusLine +
+                             "\n" + record_bytes(3, 2.0f, true);
+  write_all(daemon.get(), stream.substr(0, 58));  // the ACS1 record and 2 bytes of the next magic
+  auto first = client.read_raw(200ms);
+  ASSERT_TRUE(first && std::holds_alternative<Sample>(*first));
+  EXPECT_EQ(std::get<Sample>(*first).seq, 1u);
+  EXPECT_FALSE(std::get<Sample>(*first).gyro_rad_s);
+  EXPECT_FALSE(client.read_raw(20ms).has_value());
+  write_all(daemon.get(), stream.substr(58));
+  auto second = client.read(200ms);
+  ASSERT_TRUE(second && std::holds_alternative<Sample>(*second));
+  EXPECT_EQ(std::get<Sample>(*second).seq, 2u);
+  ASSERT_TRUE(std::get<Sample>(*second).gyro_rad_s);
+  EXPECT_FLOAT_EQ(static_cast<float>((*std::get<Sample>(*second).gyro_rad_s)[2]), -0.25f);
+  auto status = client.read(200ms);
+  ASSERT_TRUE(status && std::holds_alternative<Status>(*status));
+  auto third = client.read(200ms);
+  ASSERT_TRUE(third && std::holds_alternative<Sample>(*third));
+  EXPECT_EQ(std::get<Sample>(*third).seq, 3u);
+  EXPECT_FALSE(client.read(10ms).has_value());
 }
 
 TEST(ConnectionRead, CorruptRecordAndClosedSocketAreErrors) {

@@ -47,6 +47,10 @@ BinarySample make_record(std::uint64_t n) {
     r.raw_g[axis] = static_cast<float>(n % (axis + 7)) * 0.25f;
   }
   r.temp_c = static_cast<float>(n % 97);
+  for (std::size_t axis = 0; axis < 3; ++axis) {
+    r.gyro_rad_s[axis] = static_cast<float>((n * (axis + 11)) % 8191) * 0.5f;
+    r.gyro_raw_rad_s[axis] = static_cast<float>(n % (axis + 13)) * 0.125f;
+  }
   r.reserved = checksum(r);
   return r;
 }
@@ -92,8 +96,58 @@ TEST(SampleRing, CapacityMustBeAPowerOfTwo) {
         << bad;
   const SampleRingWriter writer(64);
   EXPECT_EQ(writer.capacity(), 64u);
-  EXPECT_EQ(writer.size_bytes(), 64u + 64u * 64u);
+  EXPECT_EQ(writer.size_bytes(), 64u + 96u * 64u);  // version 2: 96-byte slots
   EXPECT_EQ(writer.published(), 0u);
+  EXPECT_EQ(SampleRingWriter(64, ring_layout::kSlotsV1).size_bytes(), 64u + 64u * 64u);
+}
+
+// The bytes where docs/protocol.md says they are, for both versions: a C or Python reader
+// that follows the document reads what the C++ reader reads.
+TEST(SampleRing, BothVersionsLieWhereTheDocumentSays) {
+  for (const auto& format : {ring_layout::kSlotsV2, ring_layout::kSlotsV1}) {
+    SCOPED_TRACE(format.version);
+    SampleRingWriter writer(8, format);
+    SampleRingReader reader(reader_fd(writer));
+    EXPECT_EQ(reader.format().version, format.version);
+    for (std::uint64_t n = 0; n < 11; ++n)  // laps the 8 slots once
+      writer.publish(make_record(n));
+    std::vector<char> file(writer.size_bytes());
+    ASSERT_EQ(::pread(writer.fd(), file.data(), file.size(), 0), static_cast<ssize_t>(file.size()));
+    std::uint32_t header[5];
+    std::memcpy(header, file.data() + 4, sizeof header);
+    EXPECT_EQ(header[0], format.version);
+    EXPECT_EQ(header[1], 64u);
+    EXPECT_EQ(header[2], format.version == 2 ? 96u : 64u);
+    EXPECT_EQ(header[3], format.version == 2 ? 80u : 56u);
+    EXPECT_EQ(header[4], 8u);
+    const std::uint64_t n = 4;  // in slot 4; make_record(4)'s flags have bit 2 (gyro) set
+    ASSERT_NE(make_record(n).flags & kBinaryFlagHasGyro, 0u);
+    const char* slot = file.data() + 64 + header[2] * (n % 8);
+    std::uint64_t sequence = 0;
+    std::memcpy(&sequence, slot, 8);
+    EXPECT_EQ(sequence, 2 * n + 2);
+    EXPECT_EQ(std::string(slot + 8, 4), format.version == 2 ? "ACS2" : "ACS1");
+    const auto decoded =
+        from_binary(std::as_bytes(std::span(slot + 8, static_cast<std::size_t>(header[3]))));
+    ASSERT_TRUE(decoded);
+    EXPECT_EQ(decoded->seq, n);
+    ASSERT_EQ(decoded->gyro_rad_s.has_value(), format.version == 2);  // ACS1 drops the flag
+    if (decoded->gyro_rad_s) {
+      EXPECT_FLOAT_EQ(static_cast<float>((*decoded->gyro_rad_s)[1]), make_record(n).gyro_rad_s[1]);
+    }
+    // The reader gives the records in order; a version-1 ring's without the gyro fields.
+    const auto first = reader.next(0ms);
+    ASSERT_TRUE(first);
+    EXPECT_EQ(reader.lost(), 3u);  // 0..2 were overwritten: it resumes at 3
+    EXPECT_EQ(first->seq, 3u);
+    if (format.version == 2) {
+      EXPECT_TRUE(is_intact(*first));
+    } else {
+      EXPECT_EQ(first->magic, kBinarySampleMagicV1);
+      EXPECT_EQ(first->gyro_rad_s, (std::array<float, 3>{}));
+      EXPECT_EQ(first->acc_mps2, make_record(3).acc_mps2);
+    }
+  }
 }
 
 TEST(SampleRing, ConcurrentReadersSeeEveryRecordInOrderWithNoTornRecord) {
@@ -331,11 +385,11 @@ TEST(SampleRing, BadHeaderIsRefusedNamingTheField) {
   EXPECT_EQ(refusal(edited_ring(full, [](auto&) {})), "no error");  // the unedited copy is fine
   EXPECT_NE(refusal(edited_ring(full, [](auto& b) { b[3] = '9'; })).find("field 'magic'"),
             std::string::npos);
-  EXPECT_NE(refusal(edited_ring(full, [](auto& b) { put<std::uint32_t>(b, 4, 2); }))
-                .find("field 'version': is 2, expected 1"),
+  EXPECT_NE(refusal(edited_ring(full, [](auto& b) { put<std::uint32_t>(b, 4, 3); }))
+                .find("field 'version': is 3, expected 2 or 1"),
             std::string::npos);
   EXPECT_NE(refusal(edited_ring(full, [](auto& b) { put<std::uint32_t>(b, 16, 48); }))
-                .find("field 'record_size': is 48, expected 56"),
+                .find("field 'record_size': is 48, expected 80"),
             std::string::npos);
   EXPECT_NE(refusal(edited_ring(full, [](auto& b) { put<std::uint32_t>(b, 20, 12); }))
                 .find("field 'capacity'"),
@@ -344,7 +398,11 @@ TEST(SampleRing, BadHeaderIsRefusedNamingTheField) {
   EXPECT_NE(
       refusal(edited_ring(full, [](auto& b) { put<std::uint32_t>(b, 20, 32); })).find("file size"),
       std::string::npos);
-  EXPECT_NE(refusal(edited_ring(full - 64, [](auto&) {})).find("file size"), std::string::npos);
+  EXPECT_NE(refusal(edited_ring(full - 96, [](auto&) {})).find("file size"), std::string::npos);
+  // A version-1 header over version-2 slots: the slot size is what it names.
+  EXPECT_NE(refusal(edited_ring(full, [](auto& b) { put<std::uint32_t>(b, 4, 1); }))
+                .find("field 'slot_size': is 96, expected 64"),
+            std::string::npos);
   EXPECT_NE(refusal(edited_ring(20, [](auto&) {})).find("file size"), std::string::npos);
   // Intact, but it could shrink under the reader's mapping (SIGBUS): refused.
   EXPECT_NE(refusal(edited_ring(

@@ -23,7 +23,7 @@ namespace {
 using namespace std::chrono_literals;
 
 TEST(SampleRingMessage, RoundTripsThroughTheCodec) {
-  const SampleRing ring{4096, 56, ring_layout::file_size(4096)};
+  const SampleRing ring{4096, 56, ring_layout::file_size(4096, ring_layout::kSlotsV1)};
   const std::string line = encode(ring);
   EXPECT_NE(line.find(R"("class":"SAMPLE_RING")"), std::string::npos) << line;
   EXPECT_NE(line.find(R"("record_size":56)"), std::string::npos) << line;

@@ -21,6 +21,7 @@
 #include "protocol/command.hpp"
 #include "protocol/connection.hpp"
 #include "protocol/sample_ring.hpp"
+#include "protocol/sample_time.hpp"
 
 namespace accelcal::accelctl {
 
@@ -44,12 +45,14 @@ void catch_interrupts() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
-Connection connect(const Common& c) {
+Connection connect(const Common& c, protocol::Version* greeting = nullptr) {
   Connection connection = Connection::connect(c.socket_path);
   // The daemon greets with VERSION; anything else first means this is not accelcald.
   auto version = connection.read_until<protocol::Version>(c.timeout);
   if (!version)
     throw Error(c.socket_path, "no VERSION greeting: is this accelcald's socket?");
+  if (greeting != nullptr)
+    *greeting = *version;
   return connection;
 }
 
@@ -59,7 +62,7 @@ Command command(CommandKind kind) {
   return cmd;
 }
 
-Command watch_command(bool raw, bool binary) {
+Command watch_command(bool raw, int binary) {
   Command cmd = command(CommandKind::kWatch);
   cmd.watch = {true, raw, binary};
   return cmd;
@@ -108,9 +111,10 @@ bool print_watched(const Common& c, const protocol::Message& message) {
 
 // watch --shm: the daemon answers WATCH and SAMPLE_RING with the ring's memfd; samples then
 // come from the ring (none on the socket), every other object still on the socket.
-int watch_ring(const Common& c, Connection& connection, bool raw, std::uint64_t count) {
-  Command cmd = watch_command(raw, false);
-  cmd.watch.shm = true;
+int watch_ring(const Common& c, Connection& connection, int record_version, bool raw,
+               std::uint64_t count) {
+  Command cmd = watch_command(raw, 0);
+  cmd.watch.shm = record_version;
   connection.send(cmd);
   if (!reply<protocol::Watch>(connection, c).shm)
     throw Error("accelcald",
@@ -133,8 +137,11 @@ int watch_ring(const Common& c, Connection& connection, bool raw, std::uint64_t 
       auto sample = protocol::from_binary(std::as_bytes(std::span(&*record, 1)));
       if (!sample)
         throw Error("accelcald sample ring", "record with a wrong magic");
-      if (!raw)
+      if (!raw) {
         sample->raw_g.reset();
+        sample->gyro_raw_rad_s.reset();
+      }
+      sample->time_unix_s = protocol::wall_time_s(sample->t_mono_ns);  // a record has none
       print_watched(c, *sample);
       ++seen;
     }
@@ -169,7 +176,7 @@ int cmd_health(const Common& c, double wait_s) {
   connection.send(command(CommandKind::kStatus));
   std::optional<protocol::Health> health = reply<protocol::Status>(connection, c).health;
   if (!health && wait_s > 0.0) {
-    connection.send(watch_command(false, false));
+    connection.send(watch_command(false, 0));
     const auto deadline =
         std::chrono::steady_clock::now() + std::chrono::milliseconds(std::lround(wait_s * 1000));
     while (!health && std::chrono::steady_clock::now() < deadline) {
@@ -190,10 +197,11 @@ int cmd_health(const Common& c, double wait_s) {
 
 int cmd_watch(const Common& c, bool raw, bool binary, bool shm, std::uint64_t count, bool tilt) {
   catch_interrupts();
-  Connection connection = connect(c);
+  protocol::Version daemon;
+  Connection connection = connect(c, &daemon);
   if (shm)
-    return watch_ring(c, connection, raw, count);
-  Command watch = watch_command(raw, binary);
+    return watch_ring(c, connection, protocol::record_version_for(daemon), raw, count);
+  Command watch = watch_command(raw, binary ? protocol::record_version_for(daemon) : 0);
   watch.watch.tilt = tilt;
   connection.send(watch);
   std::uint64_t seen = 0;
@@ -206,6 +214,9 @@ int cmd_watch(const Common& c, bool raw, bool binary, bool shm, std::uint64_t co
         break;
       throw;
     }
+    if (auto* sample = message ? std::get_if<protocol::Sample>(&*message) : nullptr;
+        sample != nullptr && binary)
+      sample->time_unix_s = protocol::wall_time_s(sample->t_mono_ns);  // a record has none
     if (message && print_watched(c, *message))
       ++seen;
   }
@@ -332,7 +343,7 @@ int cmd_record(const Common& c, const std::string& file, std::uint64_t count, do
     out = &file_out;
   }
   Connection connection = connect(c);
-  connection.send(watch_command(true, false));
+  connection.send(watch_command(true, 0));
   io::SampleWriter writer(*out, {.with_temperature = true,
                                  .units = InputUnits::kG,
                                  .comment = "recorded by accelctl from " + c.socket_path});

@@ -36,7 +36,8 @@ int main(int argc, char** argv) {
   auto* watch = app.add_subcommand("watch", "print samples as they come");
   watch->add_flag("--raw", raw, "also the driver's reading in g");
   watch->add_flag("--json", common.json, "print the objects as they come");
-  watch->add_flag("--binary", binary, "use the compact binary stream");
+  watch->add_flag("--binary", binary,
+                  "use the compact binary stream (ACS2 records with the gyro from a 1.6 daemon)");
   watch->add_flag("--shm", shm, "read samples from the daemon's shared-memory ring")
       ->excludes("--binary");
   watch->add_option("-n,--count", count, "stop after N samples (0: until interrupted)");

@@ -35,15 +35,7 @@ void DaemonLink::connect(Clock::time_point now) {
     next_attempt_ = now + backoff_.next();
     return;
   }
-  greeted_ = false;
-  protocol::Command watch = protocol::command_of(protocol::CommandKind::kWatch);
-  watch.watch.enable = true;
-  // Samples as 56-byte records: at 1 kHz, parsing a JSON SAMPLE line each millisecond was most
-  // of the bridge's CPU (docs/performance.md, mqtt). Every other object stays a JSON line.
-  watch.watch.binary = true;
-  send(watch);
-  send(protocol::command_of(protocol::CommandKind::kStatus));
-  send(protocol::command_of(protocol::CommandKind::kCalibration));
+  greeted_ = false;  // ?WATCH follows VERSION: its record version depends on the daemon's
 }
 
 void DaemonLink::lost(const std::string& why) {
@@ -111,6 +103,15 @@ void DaemonLink::dispatch(const std::string& line) {
     if (callbacks_.sample)
       callbacks_.sample(*s);
   } else if (auto* v = std::get_if<protocol::Version>(&message)) {
+    protocol::Command watch = protocol::command_of(protocol::CommandKind::kWatch);
+    watch.watch.enable = true;
+    // Samples as binary records: at 1 kHz, parsing a JSON SAMPLE line each millisecond was most
+    // of the bridge's CPU (docs/performance.md, mqtt). Every other object stays a JSON line.
+    // ACS2 (with the gyro) from a 1.6 daemon on.
+    watch.watch.binary = protocol::record_version_for(*v);
+    if (!send(watch) || !send(protocol::command_of(protocol::CommandKind::kStatus)) ||
+        !send(protocol::command_of(protocol::CommandKind::kCalibration)))
+      return;  // lost() said so; not yet greeted, so nobody hears of a connection
     greeted_ = true;
     backoff_.reset();
     ++connects_;

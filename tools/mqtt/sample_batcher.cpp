@@ -17,6 +17,15 @@ void append_vector(std::string& out, const protocol::Vector3& v) {
   fmt::format_to(std::back_inserter(out), "[{:.6f},{:.6f},{:.6f}]", v[0], v[1], v[2]);
 }
 
+// "gyro_mean": the corrected rate's mean over the samples that carried one (rad/s).
+void append_gyro_mean(std::string& out, const protocol::Vector3& sum, std::size_t count) {
+  if (count == 0)
+    return;
+  const double n = static_cast<double>(count);
+  out += ",\"gyro_mean\":";
+  append_vector(out, {sum[0] / n, sum[1] / n, sum[2] / n});
+}
+
 void append_tilt(std::string& out, const protocol::Vector3& acc) {
   const Tilt t = tilt_of(acc);
   fmt::format_to(std::back_inserter(out),
@@ -53,6 +62,11 @@ std::optional<BatchMessage> SampleBatcher::add(const protocol::Sample& sample) {
   ++count_;
   last_ = sample;
   calibrated_ = calibrated_ && sample.calibrated;
+  if (sample.gyro_rad_s) {
+    for (int i = 0; i < 3; ++i)
+      gyro_sum_[i] += (*sample.gyro_rad_s)[i];
+    ++gyro_count_;
+  }
   if (mode_ == BatchMode::kBatch) {
     batch_.push_back(sample);
     for (int i = 0; i < 3; ++i)
@@ -87,12 +101,17 @@ BatchMessage SampleBatcher::make_batch() {
                  first_.seq, batch_.size(), first_.time_unix_s, calibrated_);
   append_vector(out, mean);
   append_tilt(out, mean);
+  append_gyro_mean(out, gyro_sum_, gyro_count_);
   out += ",\"samples\":[";
   for (std::size_t i = 0; i < batch_.size(); ++i) {
     const auto& s = batch_[i];
-    fmt::format_to(std::back_inserter(out), "{}[{},{}.{:09d},{:.6f},{:.6f},{:.6f}]",
+    fmt::format_to(std::back_inserter(out), "{}[{},{}.{:09d},{:.6f},{:.6f},{:.6f}",
                    i == 0 ? "" : ",", s.seq, s.t_mono_ns / 1000000000, s.t_mono_ns % 1000000000,
                    s.acc_mps2[0], s.acc_mps2[1], s.acc_mps2[2]);
+    if (s.gyro_rad_s)  // the gyro on: three more columns, rad/s
+      fmt::format_to(std::back_inserter(out), ",{:.6f},{:.6f},{:.6f}", (*s.gyro_rad_s)[0],
+                     (*s.gyro_rad_s)[1], (*s.gyro_rad_s)[2]);
+    out += ']';
   }
   out += "]}";
   reset();
@@ -115,6 +134,7 @@ BatchMessage SampleBatcher::make_mean() {
   out += ",\"max\":";
   append_vector(out, max_);
   append_tilt(out, mean);
+  append_gyro_mean(out, gyro_sum_, gyro_count_);
   out += "}";
   reset();
   return m;
@@ -124,6 +144,8 @@ void SampleBatcher::reset() {
   count_ = 0;
   batch_.clear();
   sum_ = {};
+  gyro_sum_ = {};
+  gyro_count_ = 0;
 }
 
 }  // namespace accelcal::mqtt

@@ -50,6 +50,9 @@ class SampleBatcher {
   protocol::Sample first_, last_;
   protocol::Vector3 sum_{}, min_{}, max_{};
   bool calibrated_ = true;
+  // Both modes: the gyro's corrected rate (rad/s), summed over the samples that carry one.
+  protocol::Vector3 gyro_sum_{};
+  std::size_t gyro_count_ = 0;
 };
 
 }  // namespace accelcal::mqtt

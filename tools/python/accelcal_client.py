@@ -22,8 +22,12 @@ import sys
 import time
 
 RING_HEADER = struct.Struct("<4s5I")  # magic, version, header_size, slot_size, record_size, capacity
-RECORD = struct.Struct("<4sIQq3f3ffI")  # magic, flags, seq, t_mono_ns, acc, raw, temp_c, reserved
+# Records (docs/protocol.md): ACS1 = magic, flags, seq, t_mono_ns, acc, raw, temp_c, reserved;
+# ACS2 (protocol 1.6, ring version 2) appends the gyro's corrected and raw rates (rad/s).
+RECORDS = {1: struct.Struct("<4sIQq3f3ffI"), 2: struct.Struct("<4sIQq3f3ffI3f3f")}
+MAGICS = {1: b"ACS1", 2: b"ACS2"}
 FLAG_CALIBRATED = 1
+FLAG_GYRO = 4
 
 
 class NoData(Exception):
@@ -75,16 +79,27 @@ class Client:
                 return obj
 
 
-def print_sample(seq, t_mono, acc, calibrated):
+def print_sample(seq, t_mono, acc, calibrated, gyro=None):
     ax, ay, az = acc
     flag = "" if calibrated else "  (uncalibrated)"
+    rates = ""
+    if gyro is not None:
+        rates = "  gyro {:+8.5f} {:+8.5f} {:+8.5f} rad/s".format(*gyro)
     print(f"{seq:>8} {t_mono:.6f}  {ax:+9.5f} {ay:+9.5f} {az:+9.5f} m/s^2"
-          f"  |a| {math.sqrt(ax * ax + ay * ay + az * az):.5f}{flag}", flush=True)
+          f"  |a| {math.sqrt(ax * ax + ay * ay + az * az):.5f}{rates}{flag}", flush=True)
+
+
+def ring_version_for(client):
+    """Ring version 2 (records with the gyro) from a protocol 1.6 daemon on; an older one
+    refuses a number in ?WATCH's shm."""
+    major, minor = client.version.get("proto_major", 1), client.version.get("proto_minor", 0)
+    return 2 if (major, minor) >= (1, 6) else 1
 
 
 def open_ring(client):
     """?WATCH with shm: the SAMPLE_RING line brings the ring's memfd (SCM_RIGHTS)."""
-    client.send('?WATCH={"enable":true,"shm":true};')
+    wanted = ring_version_for(client)
+    client.send('?WATCH={"enable":true,"shm":%s};' % ("2" if wanted == 2 else "true"))
     received, ring_fd = b"", None
     while b'"SAMPLE_RING"' not in received:
         data, fds, _, _ = socket.recv_fds(client.sock, 65536, 1)
@@ -98,15 +113,17 @@ def open_ring(client):
     ring = mmap.mmap(ring_fd, 0, mmap.MAP_SHARED, mmap.PROT_READ)
     os.close(ring_fd)
     magic, version, header_size, slot_size, record_size, capacity = RING_HEADER.unpack_from(ring)
-    if (magic, version, record_size) != (b"ACR1", 1, RECORD.size):
-        raise RuntimeError(f"not a version-1 sample ring: {magic!r} version {version}")
-    return ring, header_size, slot_size, capacity
+    if magic != b"ACR1" or version not in RECORDS or record_size != RECORDS[version].size:
+        raise RuntimeError(f"not a sample ring this client reads: {magic!r} version {version}, "
+                           f"{record_size}-byte records")
+    return ring, version, header_size, slot_size, capacity
 
 
 def watch_ring(client, count, timeout):
     # Python has no memory fences: the seqlock check below is enough on x86; on ARM use the
     # C++ reader (lib/protocol/sample_ring.hpp).
-    ring, header_size, slot_size, capacity = open_ring(client)
+    ring, version, header_size, slot_size, capacity = open_ring(client)
+    record_format = RECORDS[version]
 
     def published():
         return struct.unpack_from("<Q", ring, 24)[0]
@@ -124,13 +141,16 @@ def watch_ring(client, count, timeout):
         n = max(n, published() - capacity)  # lapped: skip to the oldest still there
         offset = header_size + (n % capacity) * slot_size
         before = struct.unpack_from("<Q", ring, offset)[0]
-        record = RECORD.unpack_from(ring, offset + 8)
+        record = record_format.unpack_from(ring, offset + 8)
         after = struct.unpack_from("<Q", ring, offset)[0]
         n += 1
         if not before == after == 2 * n:  # overwritten while read: skip it
             continue
-        _, flags, seq, t_mono_ns, ax, ay, az = record[:7]
-        print_sample(seq, t_mono_ns / 1e9, (ax, ay, az), flags & FLAG_CALIBRATED)
+        magic, flags, seq, t_mono_ns, ax, ay, az = record[:7]
+        if magic != MAGICS[version]:
+            raise RuntimeError(f"sample ring record with the magic {magic!r}")
+        gyro = record[12:15] if flags & FLAG_GYRO else None
+        print_sample(seq, t_mono_ns / 1e9, (ax, ay, az), flags & FLAG_CALIBRATED, gyro)
         printed += 1
     return 0
 
@@ -173,7 +193,7 @@ def run(args):
     client.send('?WATCH={"enable":true,"raw":false};')
     for _ in range(args.count):
         s = client.wait_for("SAMPLE")
-        print_sample(s["seq"], s["t_mono"], s["acc"], s["calibrated"])
+        print_sample(s["seq"], s["t_mono"], s["acc"], s["calibrated"], s.get("gyro"))
     return 0
 
 
