@@ -10,3 +10,7 @@ add_test(NAME report.bad_input
          COMMAND /usr/bin/python3 -B ${CMAKE_CURRENT_SOURCE_DIR}/test_report_browser.py
                  --bad-input $<TARGET_FILE:accelcal>)
 set_tests_properties(report.bad_input PROPERTIES LABELS integration TIMEOUT 300)
+add_test(NAME report.gyro
+         COMMAND /usr/bin/python3 -B ${CMAKE_CURRENT_SOURCE_DIR}/test_report_browser.py
+                 --gyro ${ACCELCAL_SHARED_DATA_DIR} $<TARGET_FILE:accelcal>)
+set_tests_properties(report.gyro PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)

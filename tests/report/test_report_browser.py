@@ -8,6 +8,9 @@ screenshot, and that the numbers shown equal those in the calibration JSON.
 Usage: test_report_browser.py PATH/TO/accelcal    (exit 77: skipped, chromium or matplotlib
 missing; tools/install-deps.sh installs both)
        test_report_browser.py --bad-input PATH/TO/accelcal   (clear errors, nothing left behind)
+       test_report_browser.py --gyro DATA_DIR PATH/TO/accelcal  (the xsens recording solved with
+           its gyro: the gyroscope section's figure and numbers; exit 77 where DATA_DIR/xsens is
+           absent, as in a user's clone)
 """
 
 import html.parser
@@ -42,12 +45,15 @@ class ReportDom(html.parser.HTMLParser):
         self.viewboxes = {}
         self.values = {}         # data-value -> text
         self.residuals = {}      # hold index -> text of its residual cell
+        self.pair_residuals = {}  # gyro turn index -> text of its calibrated-angle cell
         self.external = []       # script, link, img, iframe, url(...) references
         self._figure = None
         self._depth = 0
         self._value = None
         self._hold = None
         self._residual = False
+        self._pair = None
+        self._pair_residual = False
 
     def handle_starttag(self, tag, attrs):
         a = dict(attrs)
@@ -74,6 +80,11 @@ class ReportDom(html.parser.HTMLParser):
         if tag == "td" and "residual" in (a.get("class") or "").split():
             self._residual = True
             self.residuals[self._hold] = ""
+        if tag == "tr" and "data-pair" in a:
+            self._pair = int(a["data-pair"])
+        if tag == "td" and "pair-residual" in (a.get("class") or "").split():
+            self._pair_residual = True
+            self.pair_residuals[self._pair] = ""
 
     def handle_endtag(self, tag):
         if tag == "svg" and self._figure is not None:
@@ -85,14 +96,18 @@ class ReportDom(html.parser.HTMLParser):
             self._value = None
         if tag == "td":
             self._residual = False
+            self._pair_residual = False
         if tag == "tr":
             self._hold = None
+            self._pair = None
 
     def handle_data(self, data):
         if self._value is not None:
             self.values[self._value] += data
         if self._residual:
             self.residuals[self._hold] += data
+        if self._pair_residual:
+            self.pair_residuals[self._pair] += data
 
 
 def chromium_binary():
@@ -207,9 +222,66 @@ def bad_input(accelcal):
     return 0
 
 
+def gyro_report(data_dir, accelcal):
+    """The xsens recording solved with its gyro (the tool finds its own holds), reported: the
+    gyroscope section is drawn, and its numbers are those of the calibration JSON."""
+    xsens = os.path.join(data_dir, "xsens")
+    if not os.path.exists(os.path.join(xsens, "xsens_gyro.mat")):
+        print(f"SKIP: {xsens} is absent (the shared reference data are not beside this clone)")
+        return SKIP
+    browser = chromium_binary()
+    if browser is None:
+        print("SKIP: no chromium (tools/install-deps.sh installs it)")
+        return SKIP
+    with tempfile.TemporaryDirectory(prefix="accelcal report ") as tmp:
+        cal_path = os.path.join(tmp, "xsens gyro.json")
+        p = run([accelcal, "solve", "-q", "--units", "raw", "--gravity", "9.81744", "--gyro",
+                 os.path.join(xsens, "xsens_gyro.mat"), "--gyro-units", "raw",
+                 os.path.join(xsens, "xsens_acc.mat"), "-o", cal_path])
+        if p.returncode != 0:
+            fail(f"solve with the gyro: exit {p.returncode}: {p.stderr}")
+        report = os.path.join(tmp, "report.html")
+        p = run([accelcal, "report", cal_path, "-o", report])
+        if p.returncode != 0:
+            fail(f"report: exit {p.returncode}: {p.stderr}")
+        with open(cal_path) as f:
+            gyro = json.load(f)["gyro"]
+        width, height = WIDTHS["desktop"]
+        p = chromium(browser, "file://" + report.replace(" ", "%20"),
+                     os.path.join(tmp, "profile"), [f"--window-size={width},{height}",
+                                                    "--dump-dom"])
+        if p.returncode != 0 or "</html>" not in p.stdout:
+            fail(f"--dump-dom failed: {p.stderr[-2000:]}")
+        console = [line for line in p.stderr.splitlines() if ":CONSOLE" in line]
+        if console:
+            fail("console messages while loading:\n" + "\n".join(console))
+        dom = ReportDom()
+        dom.feed(p.stdout)
+        if dom.figures.get("gyro-pairs", 0) < 20:
+            fail(f"the gyro-pairs figure is missing or empty: {dom.figures}")
+        for key in ("residual_rms_deg", "uncalibrated_rms_deg"):
+            shown = dom.values.get(f"gyro_{key}", "").split()
+            want = f'{gyro["quality"][key]:.3f}'
+            if not shown or shown[0] != want:
+                fail(f"gyro {key} shown {shown}, calibration JSON says {want}")
+        pairs = gyro["pairs"]
+        if len(dom.pair_residuals) != len(pairs):
+            fail(f"{len(dom.pair_residuals)} turn rows, the calibration has {len(pairs)}")
+        for i, pair in enumerate(pairs, start=1):
+            want = f'{pair["residual_deg"]:.3f}'
+            if dom.pair_residuals.get(i, "").strip() != want:
+                fail(f"turn {i}: shown {dom.pair_residuals.get(i)!r}, JSON says {want}")
+        print(f"gyro: {len(pairs)} turns, {gyro['quality']['residual_rms_deg']:.3f} deg rms "
+              "shown as in the JSON")
+    print("ok")
+    return 0
+
+
 def main(argv):
     if len(argv) == 3 and argv[1] == "--bad-input":
         return bad_input(argv[2])
+    if len(argv) == 4 and argv[1] == "--gyro":
+        return gyro_report(argv[2], argv[3])
     if len(argv) != 2:
         print(__doc__, file=sys.stderr)
         return 2

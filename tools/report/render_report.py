@@ -50,6 +50,13 @@ def fmt(value, digits=3, sign=False):
     return f"{value:+.{digits}f}" if sign else f"{value:.{digits}f}"
 
 
+def sig(value, digits=6):
+    """A number with `digits` significant digits (the gyro's matrix in raw units is ~2e-4)."""
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "–"
+    return f"{value:.{digits}g}"
+
+
 def direction(v):
     return "(" + ", ".join(f"{c:+.3f}" for c in v) + ")"
 
@@ -328,6 +335,42 @@ def figure_temperature_model(tm):
     return svg_of(fig, "temperature-model")
 
 
+def gyro_of(doc):
+    gyro = doc.get("gyro") or doc.get("gyroscope")
+    return gyro if isinstance(gyro, dict) else None
+
+
+def figure_gyro_pairs(gyro):
+    """Each turn between consecutive holds: the angle between the next hold's gravity direction
+    and the previous one carried by the integrated rate, with the calibration and with the
+    nominal correction (log scale: they differ by an order of magnitude); rejected turns red."""
+    pairs = gyro.get("pairs") or []
+    fig, ax = plt.subplots(figsize=(7.6, 2.8))
+    fig.subplots_adjust(left=0.1, right=0.97, top=0.88, bottom=0.2)
+    x = list(range(1, len(pairs) + 1))
+    kept = [(i, p) for i, p in zip(x, pairs) if not p.get("rejected")]
+    dropped = [(i, p) for i, p in zip(x, pairs) if p.get("rejected")]
+    floor = 1e-3  # a residual of 0 still shows on the log axis
+    ax.scatter([i for i, _ in kept], [max(p["uncalibrated_deg"], floor) for _, p in kept],
+               s=14, color=BEFORE, label="nominal correction", zorder=2)
+    ax.scatter([i for i, _ in kept], [max(p["residual_deg"], floor) for _, p in kept], s=18,
+               color=ACCEPTED, label="calibrated", zorder=3)
+    if dropped:
+        ax.scatter([i for i, _ in dropped],
+                   [max(p.get("residual_deg") or p.get("uncalibrated_deg") or floor, floor)
+                    for _, p in dropped], s=26, marker="x", color=REJECTED, label="rejected",
+                   zorder=3)
+    q = gyro.get("quality", {})
+    if q.get("residual_rms_deg") is not None:
+        ax.axhline(max(q["residual_rms_deg"], floor), color=ACCEPTED, lw=0.8, ls="--")
+    ax.set_yscale("log")
+    ax.set_xlabel("turn (between hold n and n+1)")
+    ax.set_ylabel("gravity direction error, °")
+    ax.legend(frameon=False, fontsize=8, loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=3,
+              borderaxespad=0.2)
+    return svg_of(fig, "gyro-pairs")
+
+
 CSS = """
 :root { --ink:#1b1b1b; --muted:#666; --rule:#ddd; --bad:#c62828; --ok:#2e7d32; --warn:#b26a00; }
 * { box-sizing: border-box; }
@@ -548,14 +591,59 @@ def section_temperature(doc, figs):
     return "\n".join(parts)
 
 
-def section_gyro(doc):
-    gyro = doc.get("gyro") or doc.get("gyroscope")
-    if not isinstance(gyro, dict):
+def section_gyro(doc, figs):
+    """The gyroscope's calibration: its quality over the turns, the turns one by one (figure
+    and table), and w = matrix (r - bias) with the standard deviations."""
+    gyro = gyro_of(doc)
+    if gyro is None:
         return ""
-    rows = "".join(f'<tr><td class="l">{esc(k)}</td><td class="l"><code>{esc(json.dumps(v))[:300]}'
-                   "</code></td></tr>" for k, v in gyro.items())
-    return ('<div class="scroll"><table id="gyro"><tr><th class="l">field</th>'
-            f'<th class="l">value</th></tr>{rows}</table></div>')
+    q = gyro.get("quality", {})
+    pairs = gyro.get("pairs") or []
+    units = gyro.get("input_units", "?")
+    parts = ['<div class="cards">',
+             card("residual over the turns", fmt(q.get("residual_rms_deg")), "° rms",
+                  "gyro_residual_rms_deg"),
+             card("worst turn", fmt(q.get("residual_max_deg")), "°"),
+             card("nominal correction", fmt(q.get("uncalibrated_rms_deg")), "° rms",
+                  "gyro_uncalibrated_rms_deg"),
+             card("turns used", f'{q.get("pairs", "–")} of {len(pairs)}', ""),
+             card("zero-rate offset std", fmt(q.get("bias_std_dps"), 4), "°/s"),
+             card("drift over the holds", fmt(q.get("bias_spread_dps"), 4), "°/s"),
+             "</div>"]
+    if "gyro-pairs" in figs:
+        parts.append(f'<figure>{figs["gyro-pairs"]}<figcaption>Angle between each hold\'s gravity '
+                     "direction and the previous hold\'s carried by the integrated rate: with "
+                     "this calibration (blue; dashed: its RMS) and with the nominal correction "
+                     "(grey).</figcaption></figure>")
+    names = gyro.get("parameters", {}).get("names") or []
+    std = dict(zip(names, gyro.get("parameters", {}).get("std") or []))
+    prior = set(gyro.get("parameters", {}).get("prior_dominated") or [])
+    matrix = gyro.get("matrix") or []
+    rows = []
+    for r, row in enumerate(matrix):
+        cells = "".join(f"<td>{sig(v)} ± {sig(std.get(f'm{r}{c}'), 2)}"
+                        f"{' (prior)' if f'm{r}{c}' in prior else ''}</td>"
+                        for c, v in enumerate(row))
+        bias = (gyro.get("bias") or [None] * 3)[r]
+        rows.append(f'<tr><td class="l">row {r}</td>{cells}<td>{sig(bias, 8)} ± '
+                    f"{sig(std.get(f'b{r}'), 2)}</td></tr>")
+    parts.append(f'<p>w [rad/s] = matrix (r − bias), r in {esc(units)}, in the '
+                 "accelerometer's calibrated frame.</p>")
+    parts.append('<div class="scroll"><table id="gyro"><tr><th class="l"></th>'
+                 "<th>matrix col 0</th><th>col 1</th><th>col 2</th>"
+                 f"<th>bias ({esc(units)})</th></tr>{''.join(rows)}</table></div>")
+    parts.append("<p>The turns, one by one (a rejected turn is not in the fit):</p>")
+    turn_rows = "".join(
+        f'<tr class="{"rejected" if p.get("rejected") else ""}" data-pair="{i}">'
+        f'<td class="l">{i}</td><td>{p.get("from_hold")} → {p.get("to_hold")}</td>'
+        f'<td>{fmt(p.get("rotation_deg"), 1)}</td><td>{fmt(p.get("uncalibrated_deg"))}</td>'
+        f'<td class="pair-residual">{fmt(p.get("residual_deg"))}</td>'
+        f'<td class="l">{esc(p.get("reject_reason", ""))}</td></tr>'
+        for i, p in enumerate(pairs, start=1))
+    parts.append('<div class="scroll"><table id="gyro-turns"><tr><th class="l">turn</th>'
+                 "<th>holds</th><th>rotation °</th><th>nominal °</th><th>calibrated °</th>"
+                 f'<th class="l">rejected because</th></tr>{turn_rows}</table></div>')
+    return "\n".join(parts)
 
 
 def section_history(doc, figs):
@@ -587,6 +675,9 @@ def figure_jobs(doc):
         jobs.append(("temperature-model", figure_temperature_model, tm))
     if doc.get("history"):
         jobs.append(("history", figure_history, doc["history"]))
+    gyro = gyro_of(doc)
+    if gyro is not None and gyro.get("pairs"):
+        jobs.append(("gyro-pairs", figure_gyro_pairs, gyro))
     return jobs
 
 
@@ -630,7 +721,7 @@ def render(doc):
     temperature = section_temperature(doc, figs)
     if temperature:
         sections.append(("temperature", "Temperature", temperature))
-    gyro = section_gyro(doc)
+    gyro = section_gyro(doc, figs)
     if gyro:
         sections.append(("gyro", "Gyroscope", gyro))
     if doc.get("history"):
