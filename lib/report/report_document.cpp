@@ -301,6 +301,66 @@ ordered_json recording(const Calibration& cal, const io::SampleFile& file) {
   return j;
 }
 
+// The covariance block of the named parameters (zero where a name is not estimated).
+Eigen::MatrixXd covariance_of(const Calibration& cal, const std::vector<std::string>& names) {
+  std::vector<std::optional<Eigen::Index>> index;
+  for (const std::string& name : names) {
+    const auto it = std::find(cal.parameter_names.begin(), cal.parameter_names.end(), name);
+    index.push_back(it == cal.parameter_names.end() || cal.covariance.rows() == 0
+                        ? std::nullopt
+                        : std::optional<Eigen::Index>(it - cal.parameter_names.begin()));
+  }
+  const auto n = static_cast<Eigen::Index>(names.size());
+  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j < n; ++j)
+      if (index[i] && index[j] && *index[i] < cal.covariance.rows() &&
+          *index[j] < cal.covariance.cols())
+        c(i, j) = cal.covariance(*index[i], *index[j]);
+  return c;
+}
+
+// The temperature model as the report draws it: the zero-g offset b(T) = b + c (T - T0) as the
+// acceleration it causes (M b(T), in mg), with its 1-sigma band from the stored covariance of
+// b and c (M taken as exact: its own uncertainty is second order here), and the predicted
+// error at T; every 1 C over the temperatures seen, widened by 10 C each side within the
+// chip's operating range (-40 to 85 C), so the reader sees how fast the figures grow outside.
+ordered_json temperature_curve(const Calibration& cal) {
+  const TemperatureModel& tm = *cal.temperature;
+  double low = tm.reference_c, high = tm.reference_c;
+  if (std::isfinite(tm.min_seen_c) && std::isfinite(tm.max_seen_c)) {
+    low = tm.min_seen_c;
+    high = tm.max_seen_c;
+  }
+  low = std::max(-40.0, std::floor(low) - 10.0);
+  high = std::min(85.0, std::ceil(high) + 10.0);
+  const Eigen::MatrixXd c =
+      covariance_of(cal, {"b0", "b1", "b2", "bt0", "bt1", "bt2"});  // input units (per C)
+  const double to_mg = 1000.0 / cal.gravity_mps2;
+  ordered_json points = ordered_json::array();
+  for (double t = low; t <= high + 1e-9; t += 1.0) {
+    const double dt = tm.delta(t);
+    const Eigen::Vector3d offset = to_mg * cal.matrix * cal.bias_at(t);
+    // d b(T) = d b + dT d c: its covariance in input units, then through M to mg.
+    Eigen::Matrix<double, 3, 6> jacobian;
+    jacobian << Eigen::Matrix3d::Identity(), dt * Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d cov_mg =
+        to_mg * to_mg * cal.matrix * (jacobian * c * jacobian.transpose()) * cal.matrix.transpose();
+    const Eigen::Vector3d std_mg = cov_mg.diagonal().cwiseMax(0.0).cwiseSqrt();
+    ordered_json point{
+        {"temp_c", t},
+        {"offset_mg",
+         ordered_json::array({round4(offset.x()), round4(offset.y()), round4(offset.z())})},
+        {"std_mg",
+         ordered_json::array({round4(std_mg.x()), round4(std_mg.y()), round4(std_mg.z())})}};
+    const double predicted = cal.predicted_rms_error_mg(t);
+    if (std::isfinite(predicted))
+      point["predicted_rms_error_mg"] = round4(predicted);
+    points.push_back(std::move(point));
+  }
+  return points;
+}
+
 ordered_json history_entry(const CalibrationSummary& cal, const std::string& source) {
   ordered_json h;
   h["source"] = source;
@@ -350,6 +410,14 @@ ordered_json build_report_document(const ReportInputs& in) {
   for (const char* key : {"temperature", "temperature_model", "gyro", "gyroscope"}) {
     if (in.calibration_json.is_object() && in.calibration_json.contains(key))
       doc[key] = in.calibration_json[key];
+  }
+  if (cal.temperature) {
+    if (!doc.contains("temperature") || !doc["temperature"].is_object())
+      doc["temperature"] = ordered_json::object();
+    doc["temperature"]["curve"] = temperature_curve(cal);
+    // The offset's drift as the acceleration it causes, mg per C (M c: b(T) is linear in T).
+    doc["temperature"]["offset_drift_mg_per_c"] =
+        vec(1000.0 / cal.gravity_mps2 * cal.matrix * cal.temperature->bias_per_c);
   }
   if (!in.history.empty()) {
     ordered_json history = ordered_json::array();

@@ -11,6 +11,8 @@ missing; tools/install-deps.sh installs both)
        test_report_browser.py --gyro DATA_DIR PATH/TO/accelcal  (the xsens recording solved with
            its gyro: the gyroscope section's figure and numbers; exit 77 where DATA_DIR/xsens is
            absent, as in a user's clone)
+       test_report_browser.py --temperature PATH/TO/accelcal  (a warming session: the
+           temperature figure and the offset drift shown against the JSON)
 """
 
 import html.parser
@@ -277,11 +279,65 @@ def gyro_report(data_dir, accelcal):
     return 0
 
 
+def temperature_report(accelcal):
+    """A session whose chip drifts with temperature (datasheet tempco, a 20-45 C ramp), solved
+    with temperature terms and reported: the temperature figure is drawn and the offset drift
+    shown is M c (mg per C) computed here from the calibration JSON."""
+    browser = chromium_binary()
+    if browser is None:
+        print("SKIP: no chromium (tools/install-deps.sh installs it)")
+        return SKIP
+    with tempfile.TemporaryDirectory(prefix="accelcal report ") as tmp:
+        rec = os.path.join(tmp, "warming.csv")
+        cal_path = os.path.join(tmp, "warming.json")
+        p = run([accelcal, "simulate", "--seed", "4", "--poses", "12", "--hand-held", "--tempco",
+                 "datasheet", "--temp-profile", "ramp", "--temp-start", "20", "--temp-end", "45",
+                 "--temp-ramp", "300", "-o", rec])
+        if p.returncode != 0:
+            fail(f"simulate: {p.stderr}")
+        p = run([accelcal, "solve", rec, "-o", cal_path, "-q"])
+        if p.returncode != 0:
+            fail(f"solve: exit {p.returncode}: {p.stderr}")
+        with open(cal_path) as f:
+            cal = json.load(f)
+        if "temperature" not in cal:
+            fail("the solve made no temperature terms: the test needs them")
+        report = os.path.join(tmp, "report.html")
+        p = run([accelcal, "report", cal_path, "--recording", rec, "-o", report])
+        if p.returncode != 0:
+            fail(f"report: exit {p.returncode}: {p.stderr}")
+        width, height = WIDTHS["desktop"]
+        p = chromium(browser, "file://" + report.replace(" ", "%20"),
+                     os.path.join(tmp, "profile"), [f"--window-size={width},{height}",
+                                                    "--dump-dom"])
+        if p.returncode != 0 or "</html>" not in p.stdout:
+            fail(f"--dump-dom failed: {p.stderr[-2000:]}")
+        dom = ReportDom()
+        dom.feed(p.stdout)
+        for figure in ("temperature-model", "recording-1"):
+            if dom.figures.get(figure, 0) < 20:
+                fail(f"the {figure} figure is missing or empty: {dom.figures}")
+        m, c, g = cal["matrix"], cal["temperature"]["bias_per_c"], cal["gravity_mps2"]
+        want = [1000.0 / g * sum(m[i][j] * c[j] for j in range(3)) for i in range(3)]
+        shown = dom.values.get("temperature_drift_mg_per_c", "").split()[:3]
+        try:
+            got = [float(v) for v in shown]
+        except ValueError:
+            got = []
+        if len(got) != 3 or any(abs(a - b) > 6e-4 for a, b in zip(got, want)):
+            fail(f"offset drift shown {shown}, M c from the JSON is {want}")
+        print(f"temperature: drift {shown} mg/C as in the JSON")
+    print("ok")
+    return 0
+
+
 def main(argv):
     if len(argv) == 3 and argv[1] == "--bad-input":
         return bad_input(argv[2])
     if len(argv) == 4 and argv[1] == "--gyro":
         return gyro_report(argv[2], argv[3])
+    if len(argv) == 3 and argv[1] == "--temperature":
+        return temperature_report(argv[2])
     if len(argv) != 2:
         print(__doc__, file=sys.stderr)
         return 2

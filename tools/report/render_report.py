@@ -315,23 +315,42 @@ def figure_history(history):
 
 
 def figure_temperature_model(tm):
-    """The offset's temperature model, when the calibration carries one: offset(T) per axis with
-    its band, over the temperatures it was fitted on."""
+    """The offset's temperature model, when the calibration carries one: the zero-g offset
+    b(T) = b + c (T - T0) per axis as the acceleration it causes (mg), with its 1 sigma band, and
+    the predicted error at T below it; the temperatures the holds saw are shaded (outside them
+    the terms are extrapolated)."""
     points = tm.get("curve") or []
     if not points:
         return ""
-    fig, ax = plt.subplots(figsize=(7.6, 2.8))
-    fig.subplots_adjust(left=0.1, right=0.97, top=0.92, bottom=0.18)
+    has_predicted = any("predicted_rms_error_mg" in p for p in points)
+    fig, axes = plt.subplots(2 if has_predicted else 1, 1, figsize=(7.6, 4.4 if has_predicted
+                                                                    else 2.8), sharex=True,
+                             squeeze=False)
+    fig.subplots_adjust(left=0.1, right=0.97, top=0.93, bottom=0.12, hspace=0.12)
+    ax = axes[0][0]
     t = [p["temp_c"] for p in points]
+    seen = tm.get("seen_c")
+    for a in (row[0] for row in axes):
+        if isinstance(seen, list) and len(seen) == 2:
+            a.axvspan(seen[0], seen[1], color="#eeeeee", lw=0, zorder=0)
+        if tm.get("reference_c") is not None:
+            a.axvline(tm["reference_c"], color="#888888", lw=0.7, ls=":")
     for axis, color in zip(range(3), ("#1f5fa8", "#2e7d32", "#d84315")):
         mid = [p["offset_mg"][axis] for p in points]
         band = [p.get("std_mg", [0, 0, 0])[axis] for p in points]
         ax.plot(t, mid, color=color, label="xyz"[axis])
         ax.fill_between(t, [m - b for m, b in zip(mid, band)], [m + b for m, b in zip(mid, band)],
                         color=color, alpha=0.2, lw=0)
-    ax.set_xlabel("temperature, °C")
     ax.set_ylabel("zero-g offset, mg")
-    ax.legend(frameon=False)
+    ax.legend(frameon=False, ncol=3, fontsize=8, loc="lower right", bbox_to_anchor=(1.0, 1.0),
+              borderaxespad=0.2)
+    if has_predicted:
+        ax2 = axes[1][0]
+        ax2.plot(t, [p.get("predicted_rms_error_mg", float("nan")) for p in points],
+                 color=ACCEPTED)
+        ax2.set_ylabel("predicted error, mg")
+        ax2.set_ylim(bottom=0)
+    axes[-1][0].set_xlabel("temperature, °C (shaded: seen by the holds; dotted: reference)")
     return svg_of(fig, "temperature-model")
 
 
@@ -578,15 +597,34 @@ def section_temperature(doc, figs):
     parts = []
     tm = doc.get("temperature_model") or doc.get("temperature")
     if isinstance(tm, dict):
+        curve = tm.get("curve") or []
+        if len(curve) >= 2:
+            drift = tm.get("offset_drift_mg_per_c") or [float("nan")] * 3
+            seen = tm.get("seen_c")
+            at = {round(p["temp_c"]): p.get("predicted_rms_error_mg") for p in curve}
+            cards = ['<div class="cards">',
+                     card("offset drift x y z", " ".join(f"{d:+.3f}" for d in drift), "mg/°C",
+                          "temperature_drift_mg_per_c"),
+                     card("reference T0", fmt(tm.get("reference_c"), 1), "°C")]
+            if isinstance(seen, list) and len(seen) == 2:
+                cards.append(card("seen by the holds", f"{seen[0]:.1f} – {seen[1]:.1f}", "°C"))
+                for t in (curve[0]["temp_c"], curve[-1]["temp_c"]):
+                    cards.append(card(f"predicted error at {t:.0f} °C", fmt(at.get(round(t))),
+                                      "mg"))
+            cards.append("</div>")
+            parts.extend(cards)
         fig = figs.get("temperature-model", "")
         if fig:
-            parts.append(f"<figure>{fig}<figcaption>The zero-g offset's temperature model "
-                         "with its 1 σ band.</figcaption></figure>")
+            parts.append(f"<figure>{fig}<figcaption>The zero-g offset b(T) as the acceleration it "
+                         "causes, with its 1 σ band (from the stored covariance of b and its "
+                         "drift), and the predicted error at each temperature; outside the "
+                         "shaded temperatures the model is extrapolated.</figcaption></figure>")
         parts.append('<div class="scroll"><table><tr><th class="l">field</th>'
                      '<th class="l">value</th></tr>'
                      + "".join(f'<tr><td class="l">{esc(k)}</td><td class="l"><code>'
                                f"{esc(json.dumps(v))[:200]}</code></td></tr>"
-                               for k, v in tm.items() if k != "curve")
+                               for k, v in tm.items()
+                               if k not in ("curve", "offset_drift_mg_per_c"))
                      + "</table></div>")
     return "\n".join(parts)
 
