@@ -71,6 +71,14 @@ if(ACCELCAL_SANITIZE)
   add_link_options(-fsanitize=${ACCELCAL_SANITIZE})
 endif()
 
+# Full RELRO, as dpkg-buildflags' hardening gives a Debian package: every symbol is bound at
+# start and the GOT is then read-only, so a memory bug cannot redirect a library call through
+# it. A link option only (objects and the compiler cache are unchanged); lintian's
+# hardening-no-bindnow tag names a binary without it.
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  add_link_options(-Wl,-z,relro -Wl,-z,now)
+endif()
+
 # Where the optional shared reference data (../shared/data) lives; tests skip without it.
 set(ACCELCAL_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Directory holding reference recordings (xsens/); tests skip where it is absent")
