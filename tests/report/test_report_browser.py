@@ -126,6 +126,31 @@ def chromium(binary, url, profile, extra):
                 "--enable-logging=stderr", "--v=0", *extra, url])
 
 
+def rendered_dom(browser, report, profile, size):
+    """The report's DOM as Chromium rendered it at `size` (width, height); fails on a console
+    message or when the page did not load."""
+    width, height = size
+    p = chromium(browser, "file://" + report.replace(" ", "%20"), profile,
+                 [f"--window-size={width},{height}", "--dump-dom"])
+    if p.returncode != 0 or "</html>" not in p.stdout:
+        fail(f"--dump-dom failed: {p.stderr[-2000:]}")
+    console = [line for line in p.stderr.splitlines() if ":CONSOLE" in line]
+    if console:
+        fail("console messages while loading:\n" + "\n".join(console))
+    dom = ReportDom()
+    dom.feed(p.stdout)
+    return dom
+
+
+def check_cells(shown, wanted, what):
+    """The table cells `shown` (row number from 1 -> text) are exactly `wanted`, in order."""
+    if len(shown) != len(wanted):
+        fail(f"{what}: {len(shown)} rows shown, the calibration has {len(wanted)}")
+    for i, want in enumerate(wanted, start=1):
+        if shown.get(i, "").strip() != want:
+            fail(f"{what} {i}: shown {shown.get(i)!r}, JSON says {want}")
+
+
 def png_size(path):
     with open(path, "rb") as f:
         head = f.read(24)
@@ -248,17 +273,7 @@ def gyro_report(data_dir, accelcal):
             fail(f"report: exit {p.returncode}: {p.stderr}")
         with open(cal_path) as f:
             gyro = json.load(f)["gyro"]
-        width, height = WIDTHS["desktop"]
-        p = chromium(browser, "file://" + report.replace(" ", "%20"),
-                     os.path.join(tmp, "profile"), [f"--window-size={width},{height}",
-                                                    "--dump-dom"])
-        if p.returncode != 0 or "</html>" not in p.stdout:
-            fail(f"--dump-dom failed: {p.stderr[-2000:]}")
-        console = [line for line in p.stderr.splitlines() if ":CONSOLE" in line]
-        if console:
-            fail("console messages while loading:\n" + "\n".join(console))
-        dom = ReportDom()
-        dom.feed(p.stdout)
+        dom = rendered_dom(browser, report, os.path.join(tmp, "profile"), WIDTHS["desktop"])
         if dom.figures.get("gyro-pairs", 0) < 20:
             fail(f"the gyro-pairs figure is missing or empty: {dom.figures}")
         for key in ("residual_rms_deg", "uncalibrated_rms_deg"):
@@ -267,12 +282,7 @@ def gyro_report(data_dir, accelcal):
             if not shown or shown[0] != want:
                 fail(f"gyro {key} shown {shown}, calibration JSON says {want}")
         pairs = gyro["pairs"]
-        if len(dom.pair_residuals) != len(pairs):
-            fail(f"{len(dom.pair_residuals)} turn rows, the calibration has {len(pairs)}")
-        for i, pair in enumerate(pairs, start=1):
-            want = f'{pair["residual_deg"]:.3f}'
-            if dom.pair_residuals.get(i, "").strip() != want:
-                fail(f"turn {i}: shown {dom.pair_residuals.get(i)!r}, JSON says {want}")
+        check_cells(dom.pair_residuals, [f'{p["residual_deg"]:.3f}' for p in pairs], "turn")
         print(f"gyro: {len(pairs)} turns, {gyro['quality']['residual_rms_deg']:.3f} deg rms "
               "shown as in the JSON")
     print("ok")
@@ -306,14 +316,7 @@ def temperature_report(accelcal):
         p = run([accelcal, "report", cal_path, "--recording", rec, "-o", report])
         if p.returncode != 0:
             fail(f"report: exit {p.returncode}: {p.stderr}")
-        width, height = WIDTHS["desktop"]
-        p = chromium(browser, "file://" + report.replace(" ", "%20"),
-                     os.path.join(tmp, "profile"), [f"--window-size={width},{height}",
-                                                    "--dump-dom"])
-        if p.returncode != 0 or "</html>" not in p.stdout:
-            fail(f"--dump-dom failed: {p.stderr[-2000:]}")
-        dom = ReportDom()
-        dom.feed(p.stdout)
+        dom = rendered_dom(browser, report, os.path.join(tmp, "profile"), WIDTHS["desktop"])
         for figure in ("temperature-model", "recording-1"):
             if dom.figures.get(figure, 0) < 20:
                 fail(f"the {figure} figure is missing or empty: {dom.figures}")
@@ -380,13 +383,7 @@ def main(argv):
                 fail(f"{name}: the screenshot has {colours} colours: a blank page?")
             print(f"{name}: {width}x{height} screenshot, {colours} colours, no console message")
 
-            p = chromium(browser, url, profile, [f"--window-size={width},{height}",
-                                                 "--dump-dom"])
-            if p.returncode != 0 or "</html>" not in p.stdout:
-                fail(f"{name}: --dump-dom failed: {p.stderr[-2000:]}")
-            dom = ReportDom()
-            dom.feed(p.stdout)
-            check_dom(dom, cal, name)
+            check_dom(rendered_dom(browser, report, profile, (width, height)), cal, name)
     print("ok")
     return 0
 
@@ -411,12 +408,8 @@ def check_dom(dom, cal, name):
     if shown_map != predicted:
         fail(f"{name}: the error map's RMS shows {shown_map}, calibration JSON says {predicted}")
     orientations = cal["orientations"]
-    if len(dom.residuals) != len(orientations):
-        fail(f"{name}: {len(dom.residuals)} hold rows, calibration has {len(orientations)}")
-    for i, o in enumerate(orientations, start=1):
-        want = f'{o["residual_mg"]:+.3f}'
-        if dom.residuals.get(i, "").strip() != want:
-            fail(f"{name}: hold {i} residual shown {dom.residuals.get(i)!r}, JSON says {want}")
+    check_cells(dom.residuals, [f'{o["residual_mg"]:+.3f}' for o in orientations],
+                f"{name}: hold residual")
     print(f"{name}: {len(dom.figures)} figures, predicted {predicted} mg and "
           f"{len(orientations)} residuals as in the JSON")
 
