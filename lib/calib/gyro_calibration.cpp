@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "accelcal/error.hpp"
+#include "calib/lm_options.hpp"
 #include "calib/rate_integrator.hpp"
 
 namespace accelcal::calib {
@@ -174,17 +175,7 @@ Fit fit_matrix(const MatrixParams& start, const std::vector<Pair>& pairs,
             new MatrixPrior(prior)),
         nullptr, fit.n.data());
   }
-  ceres::Solver::Options so;
-  so.minimizer_type = ceres::TRUST_REGION;
-  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = o.max_iterations;
-  so.function_tolerance = 1e-12;
-  so.gradient_tolerance = 1e-14;
-  so.parameter_tolerance = 1e-12;
-  so.num_threads = 1;
-  so.logging_type = ceres::SILENT;
-  so.minimizer_progress_to_stdout = false;
+  const ceres::Solver::Options so = levenberg_marquardt_options(o.max_iterations);
   ceres::Solve(so, &problem, &fit.summary);
   return fit;
 }

@@ -8,6 +8,7 @@
 
 #include "accelcal/error.hpp"
 #include "calib/cost_functors.hpp"
+#include "calib/lm_options.hpp"
 
 namespace accelcal::calib {
 
@@ -240,17 +241,7 @@ FitPass run_pass(const ParamVector& start, const std::vector<Hold>& holds,
   if (!fixed.empty())
     pass.problem->SetManifold(x, new ceres::SubsetManifold(kNumParams, fixed));
 
-  ceres::Solver::Options so;
-  so.minimizer_type = ceres::TRUST_REGION;
-  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = o.max_iterations;
-  so.function_tolerance = 1e-12;
-  so.gradient_tolerance = 1e-14;
-  so.parameter_tolerance = 1e-12;
-  so.num_threads = 1;
-  so.logging_type = ceres::SILENT;
-  so.minimizer_progress_to_stdout = false;
+  const ceres::Solver::Options so = levenberg_marquardt_options(o.max_iterations);
   ceres::Solve(so, pass.problem.get(), &pass.summary);
   return pass;
 }
