@@ -202,6 +202,7 @@ void read_sim(const Config& c, const toml::table* t, SimConfig& s) {
   r.read_range("mount_roll_deg", s.mount_roll_deg, -180.0, 180.0);
   r.read_range("mount_pitch_deg", s.mount_pitch_deg, -90.0, 90.0);
   r.read_range("mount_yaw_deg", s.mount_yaw_deg, -180.0, 180.0);
+  r.read_range("max_tilt_deg", s.max_tilt_deg, 0.0, 180.0);
   r.read_choice("idle", s.idle, {"still", "moving"});
   if (const toml::node* faults = r.node("fault")) {
     const toml::array* list = faults->as_array();
@@ -245,6 +246,12 @@ void read_calibration(const Config& c, const toml::table* t, CalibrationConfig& 
   r.read_range("history", s.history, 0, 1000);
   r.read_range("max_residual_rms_mg", s.max_residual_rms_mg, 0.0, 1000.0);
   r.read_range("max_predicted_error_mg", s.max_predicted_error_mg, 0.0, 1000.0);
+  r.read("reachable_tilt_deg", s.reachable_tilt_deg);
+  // 90 and beyond is no limit a carrier has (a hemisphere and more): every direction, 0, then.
+  if (!(s.reachable_tilt_deg == 0.0 || (s.reachable_tilt_deg > 0.0 && s.reachable_tilt_deg < 90.0)))
+    r.fail(*t->get("reachable_tilt_deg"), "reachable_tilt_deg",
+           fmt::format("must be 0 (every direction) or between 0 and 90 degrees, got {}",
+                       s.reachable_tilt_deg));
   r.read_range("level_still_s", s.level_still_s, 0.5, 60.0);
   r.read_range("level_timeout_s", s.level_timeout_s, 1.0, 3600.0);
   r.finish();

@@ -71,6 +71,9 @@ struct SimConfig {
   double mount_roll_deg = 0.0;
   double mount_pitch_deg = 0.0;
   double mount_yaw_deg = 0.0;
+  // A carrier that tilts at most this far from lying level (a vehicle): a pose beyond it is held
+  // at the nearest reachable one. 0: every direction.
+  double max_tilt_deg = 0.0;
   // Between sessions the carrier "still" lies flat, or keeps "moving" (a vehicle on the road:
   // short stops between turns, never still for a second).
   std::string idle = "still";
@@ -93,6 +96,11 @@ struct CalibrationConfig {
   // Quality gate (besides the solver's own): a result is stored only if it passes.
   double max_residual_rms_mg = 20.0;
   double max_predicted_error_mg = 10.0;
+  // A carrier that tilts at most this far from its resting up (docs/solver.md#tilt-limited-
+  // carriers): guidance proposes only reachable poses, the target and max_predicted_error_mg
+  // apply to the predicted error over them, and the session ends when more would not help.
+  // 0: every direction is reachable.
+  double reachable_tilt_deg = 0.0;
   // `accelctl level`: the still time the level (or heading) pose needs, and how long to wait
   // for it before refusing (the carrier is moving).
   double level_still_s = 5.0;

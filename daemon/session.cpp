@@ -22,6 +22,23 @@ protocol::Vector3 to_array(const Eigen::Vector3d& v) {
   return {v.x(), v.y(), v.z()};
 }
 
+// The figure the target and max_predicted_error_mg compare: over the directions a tilt-limited
+// carrier can reach (it never points the others up, and there the error of what it cannot see
+// stays large), else over all directions.
+double gated_predicted_mg(const Calibration& cal) {
+  return cal.reachable ? cal.reachable->predicted_rms_error_mg : cal.quality.predicted_rms_error_mg;
+}
+
+// "0.42 mg" or, tilt-limited, "0.42 mg over the directions within 15 deg of rest (9.1 mg over
+// all)".
+std::string describe_predicted(const Calibration& cal) {
+  if (!cal.reachable)
+    return fmt::format("{:.2f} mg", cal.quality.predicted_rms_error_mg);
+  return fmt::format("{:.2f} mg over the directions within {:g} deg of rest ({:.2f} mg over all)",
+                     cal.reachable->predicted_rms_error_mg, cal.reachable->tilt_deg,
+                     cal.quality.predicted_rms_error_mg);
+}
+
 }  // namespace
 
 std::string describe_direction(const Eigen::Vector3d& up) {
@@ -72,6 +89,8 @@ calib::SolverOptions session_solver_options(const CalibrationConfig& config, dou
   options.units = InputUnits::kG;
   options.max_residual_rms_mg = config.max_residual_rms_mg;
   options.distinct_angle_deg = config.distinct_angle_deg;  // the gate counts at this angle
+  // The carrier's resting up is the first hold's (reachable_up zero): a session starts at rest.
+  options.reachable_tilt_deg = config.reachable_tilt_deg;
   return options;
 }
 
@@ -281,7 +300,7 @@ void Session::on_solved(SolveOutcome outcome) {
   latest_ = *outcome.result;
   latest_kept_ = outcome.kept;
   solved_orientations_ = outcome.orientations;
-  const double predicted = latest_->calibration.quality.predicted_rms_error_mg;
+  const double predicted = gated_predicted_mg(latest_->calibration);
   protocol::CalProgress p = progress_base("solution");
   p.hold_progress = 0.0;
   if (latest_->next_best_direction.norm() > 0.0) {
@@ -298,9 +317,18 @@ void Session::on_solved(SolveOutcome outcome) {
     return;
   }
   if (config_.target_error_mg > 0.0 && std::isfinite(predicted) &&
-      predicted <= config_.target_error_mg && latest_->accepted)
-    finish("session", fmt::format("predicted error {:.2f} mg reached the target {:.2f} mg",
-                                  predicted, config_.target_error_mg));
+      predicted <= config_.target_error_mg && latest_->accepted) {
+    finish("session",
+           fmt::format("predicted error {} reached the target {:.2f} mg",
+                       describe_predicted(latest_->calibration), config_.target_error_mg));
+  } else if (latest_->calibration.reachable && latest_->accepted && !latest_->more_poses_help) {
+    // A tilt-limited carrier cannot reach the poses that would determine the rest: once the
+    // best reachable one would not lower the prediction by min_useful_gain, more only take time.
+    finish("session",
+           fmt::format("more reachable poses would not help (predicted error {}; the best next "
+                       "pose {:.2f} mg)",
+                       describe_predicted(latest_->calibration), latest_->next_best_predicted_mg));
+  }
 }
 
 ControlOutcome Session::finish(std::string_view source, const std::string& why) {
@@ -323,7 +351,9 @@ ControlOutcome Session::finish(std::string_view source, const std::string& why) 
     return {true, "finished without a result: too few orientations"};
   }
   set_state(SessionState::kSolving);
-  publish(progress_base("solving"));
+  protocol::CalProgress solving = progress_base("solving");
+  solving.message = why;  // why it ends: watchers (and the demo) show it
+  publish(solving);
   if (latest_ && solved_orientations_ == have && !resolve_pending_ && !worker_.busy() && !gyro_) {
     // The running result already covers every orientation (with the gyro, the final job has
     // the rate stream to solve).
@@ -351,7 +381,7 @@ void Session::conclude(const calib::SolveResult& result,
   Calibration cal = result.calibration;
   cal.created_utc = io::utc_timestamp();
   cal.sensor = identity_;
-  const double predicted = cal.quality.predicted_rms_error_mg;
+  const double predicted = gated_predicted_mg(cal);
   // A result with a non-finite parameter (a degenerate fit) cannot be written: it is refused
   // with that reason, never thrown out of the session (the file writer refuses it too).
   nlohmann::json json;
@@ -364,8 +394,8 @@ void Session::conclude(const calib::SolveResult& result,
   if (reason.empty() && !result.accepted)
     reason = result.reason;
   else if (reason.empty() && !(predicted <= config_.max_predicted_error_mg))
-    reason = fmt::format("predicted error {:.2f} mg exceeds max_predicted_error_mg {:.2f}",
-                         predicted, config_.max_predicted_error_mg);
+    reason = fmt::format("predicted error {} exceeds max_predicted_error_mg {:.2f}",
+                         describe_predicted(cal), config_.max_predicted_error_mg);
   // The gyro, when the session recorded it: stored with the accelerometer only if accepted;
   // otherwise the stored gyro calibration (if any) is kept, and the result says why.
   std::optional<GyroCalibration> gyro;
@@ -430,8 +460,8 @@ void Session::conclude(const calib::SolveResult& result,
     hooks_.holds(good, verdicts);
   }
   end(protocol::CalResult{accepted,
-                          accepted ? fmt::format("stored; predicted error {:.2f} mg{}", predicted,
-                                                 gyro_text)
+                          accepted ? fmt::format("stored; predicted error {}{}",
+                                                 describe_predicted(cal), gyro_text)
                                    : "rejected: " + reason + "; the stored calibration is kept",
                           json},
       accepted);
@@ -462,6 +492,14 @@ protocol::CalProgress Session::progress_base(const char* event) const {
     p.target_error_mg = config_.target_error_mg;
   if (latest_ && std::isfinite(latest_->calibration.quality.predicted_rms_error_mg))
     p.predicted_error_mg = latest_->calibration.quality.predicted_rms_error_mg;
+  if (latest_ && latest_->calibration.reachable) {
+    const ReachableDirections& r = *latest_->calibration.reachable;
+    if (std::isfinite(r.predicted_rms_error_mg))
+      p.reachable_predicted_error_mg = r.predicted_rms_error_mg;
+    p.reachable_tilt_deg = r.tilt_deg;
+  }
+  if (latest_)
+    p.prior_dominated = latest_->calibration.prior_dominated;
   if (latest_ && latest_->next_best_direction.norm() > 0.0) {
     p.next_orientation = to_array(latest_->next_best_direction.normalized());
     p.next_hint = describe_direction(latest_->next_best_direction);

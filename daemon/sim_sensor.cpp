@@ -174,6 +174,7 @@ sim::OperatorScript SimulatedSensor::script_for_session() const {
   }
   // After the script the operator keeps the last pose (closed loop without requests).
   script.closed_loop = true;
+  script.max_tilt_deg = config_.max_tilt_deg;  // around lying level, +Z of the carrier
   return script;
 }
 
@@ -217,6 +218,18 @@ void SimulatedSensor::guidance(const Eigen::Vector3d& up_sensor, std::size_t ori
           "{:+.3f}) at t {:.2f} s",
           orientations, up_sensor.x(), up_sensor.y(), up_sensor.z(), t);
       answered_orientations_ = orientations;
+      ++requested_;
+    }
+  } else if (operator_->waiting_for_request(t) && config_.max_tilt_deg > 0.0) {
+    // On a tilt-limited carrier every pose lies within twice the limit of every other, so the
+    // guided ones often merge into an earlier orientation (distinct_angle_deg); the solver
+    // still has the hold (it merges at 1 degree) and its guidance is new, often a pose held
+    // before (repeats are how a small cap is measured best): the operator follows it.
+    if (operator_->request_pose(up_sensor, t)) {
+      spdlog::debug(
+          "sim operator: turns to the guidance after a merged pose ({:+.3f} {:+.3f} "
+          "{:+.3f}) at t {:.2f} s",
+          up_sensor.x(), up_sensor.y(), up_sensor.z(), t);
       ++requested_;
     }
   } else if (operator_->waiting_for_request(t)) {
@@ -274,8 +287,13 @@ void SimulatedSensor::tick() {
 }
 
 std::string SimulatedSensor::describe() const {
-  return fmt::format("simulated MPU6050 (register level), operator \"{}\", truth: {}, time x{}",
-                     config_.operator_mode, truth_source_, config_.time_scale);
+  return fmt::format(
+      "simulated MPU6050 (register level), operator \"{}\"{}, truth: {}, time x{}",
+      config_.operator_mode,
+      config_.max_tilt_deg > 0.0
+          ? fmt::format(" on a carrier that tilts at most {} deg", config_.max_tilt_deg)
+          : std::string(),
+      truth_source_, config_.time_scale);
 }
 
 }  // namespace accelcal::daemon

@@ -99,6 +99,9 @@ json to_json(const CalProgress& m) {
          {"hold_progress", m.hold_progress}};
   put_optional(j, "predicted_error_mg", m.predicted_error_mg);
   put_optional(j, "target_error_mg", m.target_error_mg);
+  put_optional(j, "reachable_predicted_error_mg", m.reachable_predicted_error_mg);
+  put_optional(j, "reachable_tilt_deg", m.reachable_tilt_deg);
+  put_optional(j, "prior_dominated", m.prior_dominated);
   put_optional(j, "gravity", m.gravity);
   put_optional(j, "next", m.next_orientation);
   put_optional(j, "next_hint", m.next_hint);
@@ -317,6 +320,9 @@ CalProgress progress_from(const json& j) {
   p.hold_progress = field<double>(j, c, "hold_progress");
   p.predicted_error_mg = optional_field<double>(j, c, "predicted_error_mg");
   p.target_error_mg = optional_field<double>(j, c, "target_error_mg");
+  p.reachable_predicted_error_mg = optional_field<double>(j, c, "reachable_predicted_error_mg");
+  p.reachable_tilt_deg = optional_field<double>(j, c, "reachable_tilt_deg");
+  p.prior_dominated = optional_field<std::vector<std::string>>(j, c, "prior_dominated");
   p.gravity = optional_field<Vector3>(j, c, "gravity");
   p.next_orientation = optional_field<Vector3>(j, c, "next");
   p.next_hint = optional_field<std::string>(j, c, "next_hint");

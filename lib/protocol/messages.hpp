@@ -97,7 +97,13 @@ struct CalProgress {
   std::size_t orientations = 0;  // distinct orientations collected
   std::size_t min_orientations = 3;
   double hold_progress = 0.0;                // 0..1 of the current still hold needed for a segment
-  std::optional<double> predicted_error_mg;  // of the running solution
+  std::optional<double> predicted_error_mg;  // of the running solution, over all directions
+  // A tilt-limited carrier ([calibration] reachable_tilt_deg): the predicted error over the
+  // directions it can reach, and that limit.
+  std::optional<double> reachable_predicted_error_mg;
+  std::optional<double> reachable_tilt_deg;
+  // Parameters of the running solution the data did not determine (they rest on the priors).
+  std::optional<std::vector<std::string>> prior_dominated;
   std::optional<double> target_error_mg;
   std::optional<Vector3> gravity;           // direction of the latest orientation, unit
   std::optional<Vector3> next_orientation;  // gravity direction to hold next, unit

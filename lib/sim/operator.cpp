@@ -71,6 +71,12 @@ Operator::Operator(OperatorScript script) : script_(std::move(script)) {
     check_duration(script_.reaction_s, "script.reaction_s", true);
     check_duration(script_.lift_s, "script.lift_s", true);
   }
+  if (!(script_.max_tilt_deg >= 0.0 && script_.max_tilt_deg <= 180.0))
+    throw Error("script.max_tilt_deg", "must be in [0, 180]");
+  const double rest_norm = script_.rest_up.norm();
+  if (!std::isfinite(rest_norm) || rest_norm == 0.0)
+    throw Error("script.rest_up", "must be a finite non-zero vector");
+  script_.rest_up /= rest_norm;
 
   Random rng = Random::derived(script_.seed, kTremorTag);
   for (auto& axis : tremor_freq_hz_)
@@ -94,10 +100,11 @@ Operator::Operator(OperatorScript script) : script_(std::move(script)) {
     const double turn = i == 0 ? 0.0 : pose.turn_s;
     check_duration(turn, where + " turn_s", i == 0);
     t += turn;
+    const Eigen::Vector3d up = reachable(pose.up_sensor / norm);
     if (script_.closed_loop && i + 1 == script_.poses.size())
-      append_open_hold(pose.up_sensor / norm, t, pose.hold_s, turn);
+      append_open_hold(up, t, pose.hold_s, turn);
     else
-      append_hold(pose.up_sensor / norm, t, pose.hold_s, turn, false);
+      append_hold(up, t, pose.hold_s, turn, false);
     t += pose.hold_s;
   }
 }
@@ -143,6 +150,10 @@ bool Operator::waiting_for_request(double t_s) const {
   if (!plan_.back().waiting || !std::isinf(holds_.back().end_t_s))
     return false;
   return t_s >= holds_[holds_.size() - 2].end_t_s;  // from the lift's start on
+}
+
+Eigen::Vector3d Operator::reachable(const Eigen::Vector3d& up) const {
+  return within_tilt(up, script_.rest_up, script_.max_tilt_deg);
 }
 
 std::size_t Operator::hold_at_or_before(double t_s) const {
@@ -265,8 +276,8 @@ bool Operator::request_pose(const Eigen::Vector3d& up_sensor, double t_now_s) {
     return false;
   HoldTruth& last = holds_.back();
   last.end_t_s = std::max(t_now_s + script_.reaction_s, last.start_t_s + plan_.back().hold_s);
-  append_open_hold(up_sensor / norm, last.end_t_s + script_.request_turn_s, script_.request_hold_s,
-                   script_.request_turn_s);
+  append_open_hold(reachable(up_sensor / norm), last.end_t_s + script_.request_turn_s,
+                   script_.request_hold_s, script_.request_turn_s);
   return true;
 }
 

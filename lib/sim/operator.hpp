@@ -62,6 +62,7 @@ class Operator {
   // request_turn_s and a new hold that lasts until the next request (with lift_s > 0: a hold of
   // request_hold_s, the lift, and a waiting hold in the same pose until the next request).
   // Ignored (returns false) in open loop or for a zero vector. Requests queue up in order.
+  // A tilt-limited carrier (OperatorScript::max_tilt_deg) holds the nearest reachable pose.
   bool request_pose(const Eigen::Vector3d& up_sensor, double t_now_s);
 
   const std::vector<HoldTruth>& holds() const { return holds_; }
@@ -81,6 +82,8 @@ class Operator {
                    bool open_ended);
   // An open-ended hold: one of hold_s, then (lift_s > 0) the lift and the waiting hold.
   void append_open_hold(const Eigen::Vector3d& up, double start_t_s, double hold_s, double turn_s);
+  // A pose's direction as the carrier can hold it (OperatorScript::max_tilt_deg).
+  Eigen::Vector3d reachable(const Eigen::Vector3d& up) const;
   std::size_t hold_at_or_before(double t_s) const;
   Eigen::Vector3d tremor_g(double t_s) const;
   Eigen::Vector3d wobble(const Eigen::Vector3d& up, double t_s) const;

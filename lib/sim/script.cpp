@@ -1,5 +1,7 @@
 #include "sim/script.hpp"
 
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -51,6 +53,22 @@ std::vector<Pose> poses_from_directions(const std::vector<Eigen::Vector3d>& up_s
     poses.push_back({up_sensor[i] / norm, hold_s, turn_s});
   }
   return poses;
+}
+
+Eigen::Vector3d within_tilt(const Eigen::Vector3d& up, const Eigen::Vector3d& rest_up,
+                            double max_tilt_deg) {
+  if (!(max_tilt_deg > 0.0 && max_tilt_deg < 180.0))
+    return up;
+  const double max_tilt = max_tilt_deg * std::numbers::pi / 180.0;
+  const double angle = std::acos(std::clamp(up.dot(rest_up), -1.0, 1.0));
+  if (angle <= max_tilt)
+    return up;
+  // The axis that turns rest_up toward up; for (nearly) opposite directions any perpendicular.
+  Eigen::Vector3d axis = rest_up.cross(up);
+  if (axis.norm() < 1e-9)
+    axis = rest_up.cross(std::abs(rest_up.x()) < 0.9 ? Eigen::Vector3d::UnitX()
+                                                     : Eigen::Vector3d::UnitY());
+  return (Eigen::AngleAxisd(max_tilt, axis.normalized()) * rest_up).normalized();
 }
 
 }  // namespace accelcal::sim

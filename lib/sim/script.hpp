@@ -69,7 +69,20 @@ struct OperatorScript {
   // next request. A hold counts for a detector only once the sensor moves, so the lift is what
   // lets a guide answer with that hold included before the operator turns.
   double lift_s = 0.0;
+
+  // A carrier that tilts at most this far from its resting up (a vehicle, a mounted box): every
+  // pose, scripted or requested, whose up lies further from `rest_up` is held at the nearest
+  // reachable one instead (rest_up turned toward it by max_tilt_deg), as a person with a
+  // vehicle would do. 0: every direction is reachable.
+  double max_tilt_deg = 0.0;
+  Eigen::Vector3d rest_up = Eigen::Vector3d::UnitZ();  // the carrier at rest (lying level)
 };
+
+// `up` (unit) or, beyond `max_tilt_deg` of `rest_up` (unit), the nearest direction within it:
+// on the great circle from rest_up toward up (for up opposite rest_up, toward an arbitrary
+// perpendicular). max_tilt_deg <= 0 or >= 180: `up` itself.
+Eigen::Vector3d within_tilt(const Eigen::Vector3d& up, const Eigen::Vector3d& rest_up,
+                            double max_tilt_deg);
 
 // The six faces (+x, -x, +y, -y, +z, -z), each held `hold_s`. Note: alone they leave the
 // cross-axis terms unobservable; add tilted poses for a full calibration.

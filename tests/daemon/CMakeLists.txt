@@ -4,7 +4,7 @@
 add_executable(test_daemon daemon_process.cpp test_protocol_session.cpp test_calibration_flow.cpp
                test_robustness.cpp test_ring_watch.cpp test_python_client.cpp
                test_hostile_input.cpp test_hostile_clients.cpp test_kept_holds.cpp
-               test_level.cpp test_health.cpp test_gyro_stream.cpp)
+               test_level.cpp test_health.cpp test_gyro_stream.cpp test_tilt_session.cpp)
 target_link_libraries(test_daemon PRIVATE accelcal::protocol accelcal::io accelcal::sim
                       accelcal::calib accelcal::sensor accelcal_test_common accelcal_warnings fmt::fmt
                       GTest::gtest_main)

@@ -2,6 +2,7 @@
 // position (in the key's own type), and the checks --check-config shares with a start (the
 // driver's rate limits, the socket group, the simulated sensor's truth file, [gpio] positions,
 // special files given as --config, errors in -o overrides reported against the override).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
@@ -59,13 +60,13 @@ TEST(LoadConfig, EveryKeyIsReadIntoItsField) {
            "2.5\nturn_s = 0.5\n"
            "hand_held = true\ntime_scale = 20\ntemperature_coefficients = \"datasheet\"\n"
            "temperature_profile = \"ramp\"\ntemp_start_c = 10\ntemp_end_c = 40\n"
-           "temp_tau_s = 100\ntemp_ramp_s = 200\n"
+           "temp_tau_s = 100\ntemp_ramp_s = 200\nmax_tilt_deg = 12\n"
            "[[sim.fault]]\nkind = \"disconnect\"\nat_s = 5\nduration_s = 2\n"
            "[calibration]\nmodel = \"paper\"\nmin_orientations = 4\ndistinct_angle_deg = 12\n"
            "still_s = 2\ntarget_error_mg = 0.5\nmax_orientations = 30\ntimeout_s = 90\n"
            "start_when_uncalibrated = false\nlatitude_deg = 45\nheight_m = 100\n"
            "state_directory = \"/tmp/state\"\nhistory = 9\nmax_residual_rms_mg = 15\n"
-           "max_predicted_error_mg = 5\n"
+           "max_predicted_error_mg = 5\nreachable_tilt_deg = 15\n"
            "[health]\nenabled = false\nwindow_s = 20\ndegraded_sigmas = 4\n"
            "recalibrate_sigmas = 8\nrecalibrate_windows = 5\nmax_predicted_error_mg = 7\n"
            "[socket]\npath = \"/tmp/a.sock\"\nmode = \"0600\"\ngroup = \"root\"\n"
@@ -98,6 +99,7 @@ TEST(LoadConfig, EveryKeyIsReadIntoItsField) {
   EXPECT_EQ(c.sim.temp_end_c, 40.0);
   EXPECT_EQ(c.sim.temp_tau_s, 100.0);
   EXPECT_EQ(c.sim.temp_ramp_s, 200.0);
+  EXPECT_EQ(c.sim.max_tilt_deg, 12.0);
   ASSERT_EQ(c.sim.faults.size(), 1u);
   EXPECT_EQ(c.sim.faults[0].at_s, 5.0);
   EXPECT_EQ(c.sim.faults[0].duration_s, 2.0);
@@ -115,6 +117,7 @@ TEST(LoadConfig, EveryKeyIsReadIntoItsField) {
   EXPECT_EQ(c.calibration.history, 9);
   EXPECT_EQ(c.calibration.max_residual_rms_mg, 15.0);
   EXPECT_EQ(c.calibration.max_predicted_error_mg, 5.0);
+  EXPECT_EQ(c.calibration.reachable_tilt_deg, 15.0);
   EXPECT_NEAR(c.gravity(), 9.806, 0.002);  // WGS-84 at 45 degrees, 100 m
   EXPECT_FALSE(c.health.enabled);
   EXPECT_EQ(c.health.window_s, 20.0);
@@ -172,6 +175,7 @@ std::vector<RangeCase> range_cases() {
       {"sim", "temp_end_c", "-40", "85", "-41", "86", [](auto& c) { return c.sim.temp_end_c; }},
       {"sim", "temp_tau_s", "1", "1e6", "0.5", "1.1e6", [](auto& c) { return c.sim.temp_tau_s; }},
       {"sim", "temp_ramp_s", "1", "1e6", "0.5", "1.1e6", [](auto& c) { return c.sim.temp_ramp_s; }},
+      {"sim", "max_tilt_deg", "0", "180", "-1", "181", [](auto& c) { return c.sim.max_tilt_deg; }},
       {"calibration", "min_orientations", "3", "100", "2", "101",
        [](auto& c) { return c.calibration.min_orientations; }},
       {"calibration", "distinct_angle_deg", "1", "90", "0.5", "91",
@@ -240,6 +244,29 @@ TEST(LoadConfig, EveryNumericKeyTakesTheEndsOfItsRangeAndRefusesBeyond) {
           << e;
     }
   }
+}
+
+// A carrier's tilt limit is 0 (none) or a cap smaller than a hemisphere: anything else is
+// refused at the key, naming the value; 0 and a limit just inside load.
+TEST(LoadConfig, ReachableTiltOutsideZeroToNinetyIsRefusedAtTheKey) {
+  TempDir dir;
+  const auto path = dir / "tilt.toml";
+  for (const std::string bad : {"-5", "90", "120", "0.0001e6"}) {
+    SCOPED_TRACE(bad);
+    spit(path, "[calibration]\nreachable_tilt_deg = " + bad + "\n");
+    const std::string e = error_of(path.string());
+    EXPECT_TRUE(contains(e, path.string() + ":2:22: [calibration] reachable_tilt_deg: must be 0 "
+                                            "(every direction) or between 0 and 90 degrees, got "))
+        << e;
+  }
+  spit(path, "[calibration]\nreachable_tilt_deg = \"15\"\n");
+  EXPECT_TRUE(contains(error_of(path.string()), "reachable_tilt_deg: must be a number"))
+      << error_of(path.string());
+  for (const double ok : {0.0, 0.5, 15.0, 89.5}) {
+    spit(path, fmt::format("[calibration]\nreachable_tilt_deg = {}\n", ok));
+    EXPECT_EQ(load_config(path.string()).calibration.reachable_tilt_deg, ok);
+  }
+  EXPECT_EQ(load_config("").calibration.reachable_tilt_deg, 0.0);
 }
 
 // A "recalibrate" threshold below the "degraded" one would make the stronger verdict the

@@ -268,6 +268,77 @@ TEST(Session, AWholeSessionStoresAResultCloseToTheTruth) {
   EXPECT_EQ(r.indicators_.back(), Indicator::kStreamingUncalibrated);  // no set_calibrated here
 }
 
+// A tilt-limited carrier ([calibration] reachable_tilt_deg): the running solution states both
+// predicted figures, the session ends once the solver says more reachable poses would not help,
+// and max_predicted_error_mg applies to the reachable figure (the one over all directions rests
+// on the priors for what small tilts cannot see).
+TEST(Session, ATiltLimitedSessionEndsWhenMoreReachablePosesWouldNotHelp) {
+  SessionRig r;
+  CalibrationConfig config = r.config_;
+  config.reachable_tilt_deg = 15.0;
+  config.max_predicted_error_mg = 10.0;
+  r.session_->configure(config, 9.80665);
+  ASSERT_TRUE(r.session_->request(ControlAction::kStart, "test").accepted);
+  r.hold_orientations(3);
+  ASSERT_TRUE(r.solver_.job());
+  EXPECT_EQ(r.solver_.job()->options.reachable_tilt_deg, 15.0);
+  ASSERT_TRUE(r.solver_.complete([](SolveOutcome& o) {
+    o.result->accepted = true;
+    o.result->more_poses_help = true;
+  }));
+  ASSERT_EQ(r.session_->state(), SessionState::kCalibrating);
+  const protocol::CalProgress& solution = r.progress_.back();
+  ASSERT_EQ(solution.event, "solution");
+  ASSERT_TRUE(solution.predicted_error_mg && solution.reachable_predicted_error_mg);
+  EXPECT_EQ(solution.reachable_tilt_deg, 15.0);
+  EXPECT_TRUE(solution.prior_dominated.has_value());
+  // The next one: more poses would not help. Over all directions the prediction is far above
+  // max_predicted_error_mg, over the reachable ones below it: stored.
+  r.hold_orientations(4);
+  ASSERT_TRUE(r.solver_.complete([](SolveOutcome& o) {
+    o.result->accepted = true;
+    o.result->more_poses_help = false;
+    o.result->calibration.quality.predicted_rms_error_mg = 40.0;
+    ASSERT_TRUE(o.result->calibration.reachable);
+    o.result->calibration.reachable->predicted_rms_error_mg = 0.8;
+  }));
+  if (r.session_->state() == SessionState::kSolving) {
+    ASSERT_TRUE(r.solver_.complete([](SolveOutcome& o) {
+      o.result->accepted = true;
+      o.result->calibration.quality.predicted_rms_error_mg = 40.0;
+      o.result->calibration.reachable->predicted_rms_error_mg = 0.8;
+    }));
+  }
+  ASSERT_EQ(r.session_->state(), SessionState::kStreaming);
+  ASSERT_EQ(r.results_.size(), 1u);
+  EXPECT_TRUE(r.results_[0].accepted) << r.results_[0].reason;
+  EXPECT_EQ(r.results_[0].reason,
+            "stored; predicted error 0.80 mg over the directions within 15 deg of rest (40.00 mg "
+            "over all)");
+  // The "solving" event says why the session ended.
+  const auto solving = std::find_if(r.progress_.begin(), r.progress_.end(),
+                                    [](const auto& p) { return p.event == "solving"; });
+  ASSERT_NE(solving, r.progress_.end());
+  EXPECT_NE(solving->message.value_or("").find(
+                "more reachable poses would not help (predicted error 0.80 mg over the "
+                "directions within 15 deg of rest"),
+            std::string::npos)
+      << solving->message.value_or("(none)");
+
+  // Not tilt-limited: "would not help" does not end the session (the target and the operator
+  // do), and the gate compares the prediction over all directions.
+  SessionRig every;
+  ASSERT_TRUE(every.session_->request(ControlAction::kStart, "test").accepted);
+  every.hold_orientations(3);
+  ASSERT_TRUE(every.solver_.complete([](SolveOutcome& o) {
+    o.result->accepted = true;
+    o.result->more_poses_help = false;
+  }));
+  EXPECT_EQ(every.session_->state(), SessionState::kCalibrating);
+  EXPECT_FALSE(every.progress_.back().reachable_predicted_error_mg);
+  EXPECT_FALSE(every.progress_.back().reachable_tilt_deg);
+}
+
 // Issue 11 item 2: a final result with a non-finite parameter threw out of conclude() (the JSON
 // of the calibration refuses NaN) and so out of the event loop's callback.
 TEST(Session, ANonFiniteResultIsRefusedWithAReasonNotThrown) {

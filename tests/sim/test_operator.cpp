@@ -210,6 +210,39 @@ TEST(Operator, ClosedLoopWithALiftWaitsStillInThePoseForTheRequest) {
   EXPECT_FALSE(Operator(s).waiting_for_request(20.0));
 }
 
+// A carrier limited to 15 degrees of tilt holds each pose beyond it at the nearest reachable
+// one: its resting up turned 15 degrees toward the pose (scripted and requested alike).
+TEST(Operator, ATiltLimitedCarrierHoldsTheNearestReachablePose) {
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  OperatorScript s = closed_loop_script();
+  s.poses = poses_from_directions(
+      {Eigen::Vector3d::UnitZ(), Eigen::Vector3d(1, 0, 0.3), Eigen::Vector3d(0.1, 0.1, 1.0)});
+  s.max_tilt_deg = 15.0;
+  Operator op(s);
+  ASSERT_EQ(op.holds().size(), 3u);
+  EXPECT_LT((op.holds()[0].up_sensor - Eigen::Vector3d::UnitZ()).norm(), 1e-12);
+  // (1, 0, 0.3) is 73 degrees from +Z: held at 15 degrees toward +X.
+  const Eigen::Vector3d edge(std::sin(15.0 * kDeg), 0.0, std::cos(15.0 * kDeg));
+  EXPECT_LT((op.holds()[1].up_sensor - edge).norm(), 1e-12);
+  // 8 degrees from +Z: reachable, held as asked.
+  EXPECT_LT((op.holds()[2].up_sensor - Eigen::Vector3d(0.1, 0.1, 1.0).normalized()).norm(), 1e-12);
+  // Requests too, even one opposite the resting up (any direction 15 degrees off it).
+  ASSERT_TRUE(op.request_pose(-Eigen::Vector3d::UnitY(), 20.0));
+  EXPECT_LT((op.holds().back().up_sensor -
+             Eigen::Vector3d(0, -std::sin(15.0 * kDeg), std::cos(15.0 * kDeg)))
+                .norm(),
+            1e-12);
+  ASSERT_TRUE(op.request_pose(-Eigen::Vector3d::UnitZ(), 40.0));
+  EXPECT_NEAR(op.holds().back().up_sensor.dot(Eigen::Vector3d::UnitZ()), std::cos(15.0 * kDeg),
+              1e-12);
+  // Without a limit every direction is held as asked.
+  s.max_tilt_deg = 0.0;
+  EXPECT_LT((Operator(s).holds()[1].up_sensor - Eigen::Vector3d(1, 0, 0.3).normalized()).norm(),
+            1e-12);
+  s.max_tilt_deg = -1.0;
+  EXPECT_THROW(Operator{s}, Error);
+}
+
 TEST(Operator, RejectsBadScripts) {
   EXPECT_THROW(Operator(OperatorScript{}), Error);
   OperatorScript s = faces_script();
