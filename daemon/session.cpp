@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "accelcal/error.hpp"
 #include "io/calibration_json.hpp"
@@ -22,11 +23,11 @@ protocol::Vector3 to_array(const Eigen::Vector3d& v) {
   return {v.x(), v.y(), v.z()};
 }
 
-// The figure the target and max_predicted_error_mg compare: over the directions a tilt-limited
-// carrier can reach (it never points the others up, and there the error of what it cannot see
-// stays large), else over all directions.
+// The figure the target and max_predicted_error_mg compare, at the reference temperature: over
+// the directions a tilt-limited carrier can reach (it never points the others up, and there
+// the error of what it cannot see stays large), else over all directions.
 double gated_predicted_mg(const Calibration& cal) {
-  return cal.reachable ? cal.reachable->predicted_rms_error_mg : cal.quality.predicted_rms_error_mg;
+  return cal.predicted_rms_error_reachable_mg(std::numeric_limits<double>::quiet_NaN());
 }
 
 // "0.42 mg" or, tilt-limited, "0.42 mg over the directions within 15 deg of rest (9.1 mg over

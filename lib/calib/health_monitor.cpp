@@ -103,7 +103,8 @@ HealthReport HealthMonitor::evaluate() {
   r.hold.first_t_s = start_t_s_;
   r.hold.last_t_s = last_t_s_;
   r.residual_mg = (a.norm() - g) / g * 1000.0;
-  r.predicted_error_mg = calibration_ ? cal.predicted_rms_error_mg(r.temp_c) : 0.0;
+  // Over the directions a tilt-limited carrier can reach: it rests in them.
+  r.predicted_error_mg = calibration_ ? cal.predicted_rms_error_reachable_mg(r.temp_c) : 0.0;
   const double noise_mg = detector_.noise_rms() / std::sqrt(n) * 1000.0;
   const double projected_mg = std::isfinite(r.predicted_error_mg)
                                   ? r.predicted_error_mg / std::sqrt(3.0)

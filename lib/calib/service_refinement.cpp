@@ -42,17 +42,20 @@ RefineVerdict judge_refinement(const SolveResult& candidate, const Calibration& 
                                double temp_c, const RefineOptions& options) {
   RefineVerdict v;
   const Calibration& cand = candidate.calibration;
-  v.current_mg = current.predicted_rms_error_mg(temp_c);
-  v.candidate_mg = cand.predicted_rms_error_mg(temp_c);
+  // Over the directions a tilt-limited carrier can reach (predicted_rms_error_reachable_mg): the
+  // windows come from where it rests.
+  v.current_mg = current.predicted_rms_error_reachable_mg(temp_c);
+  v.candidate_mg = cand.predicted_rms_error_reachable_mg(temp_c);
   if (!candidate.accepted) {
     v.why = "the solver's quality gate refused it: " + candidate.reason;
     return v;
   }
   // The session's gate, at the calibration's own reference temperature: a calibration used far
   // from it may predict more there and still be the better one to use.
-  if (!(cand.quality.predicted_rms_error_mg <= options.max_predicted_error_mg)) {
-    v.why = fmt::format("it predicts {:.2f} mg, above max_predicted_error_mg {:.2f}",
-                        cand.quality.predicted_rms_error_mg, options.max_predicted_error_mg);
+  const double cand_gated = cand.predicted_rms_error_reachable_mg(NAN);
+  if (!(cand_gated <= options.max_predicted_error_mg)) {
+    v.why = fmt::format("it predicts {:.2f} mg, above max_predicted_error_mg {:.2f}", cand_gated,
+                        options.max_predicted_error_mg);
     return v;
   }
   // +inf (unbounded) for the stored one: any bounded prediction is an improvement.
@@ -62,8 +65,8 @@ RefineVerdict judge_refinement(const SolveResult& candidate, const Calibration& 
     return v;
   }
   const double reference = current.temperature ? current.temperature->reference_c : temp_c;
-  const double current_ref = current.predicted_rms_error_mg(reference);
-  const double candidate_ref = cand.predicted_rms_error_mg(reference);
+  const double current_ref = current.predicted_rms_error_reachable_mg(reference);
+  const double candidate_ref = cand.predicted_rms_error_reachable_mg(reference);
   if (std::isfinite(current_ref) &&
       !(candidate_ref <= (1.0 + options.min_improvement) * current_ref)) {
     v.why = fmt::format("it predicts {:.2f} mg {} where the stored one was made, against {:.2f} mg",

@@ -92,6 +92,17 @@ double Calibration::predicted_rms_error_mg(double temp_c) const {
   return std::sqrt(std::max(e[0] + e[1] * dt + e[2] * dt * dt, 0.0));
 }
 
+double Calibration::predicted_rms_error_reachable_mg(double temp_c) const {
+  const double all = predicted_rms_error_mg(temp_c);
+  if (!reachable || !std::isfinite(reachable->predicted_rms_error_mg) || !std::isfinite(all))
+    return all;
+  const double at_reference = temperature ? predicted_rms_error_mg(temperature->reference_c) : all;
+  const double growth =
+      std::isfinite(at_reference) ? std::max(all * all - at_reference * at_reference, 0.0) : 0.0;
+  const double r = reachable->predicted_rms_error_mg;
+  return std::sqrt(r * r + growth);
+}
+
 Calibration Calibration::nominal(InputUnits units, double gravity_mps2) {
   Calibration c;
   c.input_units = units;

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "accelcal/calibration.hpp"
 
 namespace accelcal {
@@ -20,6 +22,26 @@ TEST(Calibration, NominalForReadingsInGScalesByGravity) {
   EXPECT_DOUBLE_EQ(c.apply(Eigen::Vector3d(0, 0, 1)).z(), 9.81);
   const Calibration m = Calibration::nominal(InputUnits::kMps2);
   EXPECT_DOUBLE_EQ(m.apply(Eigen::Vector3d(0, 0, 9.7)).z(), 9.7);
+}
+
+// A tilt-limited carrier's calibration is judged over the directions it can reach, and the
+// temperature's growth of the error (stated over all directions) is added to that figure.
+TEST(Calibration, ThePredictedErrorOverTheReachableDirectionsGrowsWithTemperature) {
+  Calibration c;
+  c.quality.predicted_rms_error_mg = 40.0;
+  EXPECT_DOUBLE_EQ(c.predicted_rms_error_reachable_mg(NAN), 40.0);  // every direction reachable
+  c.reachable = ReachableDirections{15.0, Eigen::Vector3d::UnitZ(), 3.0};
+  EXPECT_DOUBLE_EQ(c.predicted_rms_error_reachable_mg(NAN), 3.0);
+  EXPECT_DOUBLE_EQ(c.predicted_rms_error_reachable_mg(30.0), 3.0);  // no temperature terms
+  TemperatureModel t;
+  t.reference_c = 25.0;
+  t.predicted_mse_mg2 = {1600.0, 0.0, 1.0};  // 40^2 at the reference, + 1 mg^2 per C^2
+  c.temperature = t;
+  EXPECT_DOUBLE_EQ(c.predicted_rms_error_reachable_mg(25.0), 3.0);
+  EXPECT_DOUBLE_EQ(c.predicted_rms_error_reachable_mg(29.0), 5.0);  // sqrt(9 + 16)
+  EXPECT_DOUBLE_EQ(c.predicted_rms_error_mg(29.0), std::sqrt(1616.0));
+  c.reachable->predicted_rms_error_mg = NAN;  // not stated: the figure over all directions
+  EXPECT_DOUBLE_EQ(c.predicted_rms_error_reachable_mg(29.0), std::sqrt(1616.0));
 }
 
 TEST(Calibration, ModelAndUnitNamesRoundTrip) {

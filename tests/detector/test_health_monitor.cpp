@@ -122,6 +122,46 @@ TEST(HealthMonitor, WithoutACalibrationItSaysRecalibrateAndWhileMovingNothing) {
   }
 }
 
+// A tilt-limited carrier's calibration predicts far more over all directions (the priors' error
+// where it never points) than over those it rests in: the check uses the latter, so a good
+// calibration is ok, not degraded by max_predicted_error_mg.
+TEST(HealthMonitor, ATiltLimitedCarrierIsJudgedByThePredictionWhereItCanRest) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, kNoiseG);
+  Calibration cal = Calibration::nominal(InputUnits::kG);
+  cal.quality.predicted_rms_error_mg = 40.0;  // above max_predicted_error_mg (10)
+  cal.reachable = ReachableDirections{15.0, Eigen::Vector3d::UnitZ(), 0.8};
+  HealthMonitor monitor;
+  monitor.set_calibration(cal);
+  std::size_t reports = 0;
+  for (int i = 0; i < 2000; ++i) {
+    Sample s;
+    s.t_s = i / kRateHz;
+    s.v = Eigen::Vector3d(0.1 + noise(rng), noise(rng), std::sqrt(1.0 - 0.01) + noise(rng));
+    s.temp_c = 30.0;
+    if (auto r = monitor.push(s)) {
+      ++reports;
+      EXPECT_EQ(r->verdict, HealthVerdict::kOk) << r->why;
+      EXPECT_DOUBLE_EQ(r->predicted_error_mg, 0.8);
+    }
+  }
+  EXPECT_GE(reports, 1u);
+  cal.reachable.reset();  // the same calibration for every direction: degraded by its prediction
+  monitor.set_calibration(cal);
+  std::size_t degraded = 0;
+  for (int i = 2000; i < 4000; ++i) {
+    Sample s;
+    s.t_s = i / kRateHz;
+    s.v = Eigen::Vector3d(0.1 + noise(rng), noise(rng), std::sqrt(1.0 - 0.01) + noise(rng));
+    s.temp_c = 30.0;
+    if (auto r = monitor.push(s)) {
+      degraded += r->verdict == HealthVerdict::kDegraded ? 1 : 0;
+      EXPECT_NE(r->why.find("predicted error 40.00 mg"), std::string::npos) << r->why;
+    }
+  }
+  EXPECT_GE(degraded, 1u);
+}
+
 // Issue 14 item 4: with the gyro's corrected rates pushed beside the samples, each window
 // reports their mean, the zero-rate offset the gyro calibration leaves (its drift while still).
 TEST(HealthMonitor, WithRatesEachWindowReportsTheirMeanAndWithoutNone) {

@@ -164,6 +164,12 @@ struct Calibration {
   // The predicted RMS error at temp_c (mg): quality.predicted_rms_error_mg without temperature
   // terms or for a non-finite temp_c, else from temperature->predicted_mse_mg2.
   double predicted_rms_error_mg(double temp_c) const;
+  // The same over the directions the carrier can reach: for a tilt-limited carrier
+  // (`reachable`) its figure plus the growth of predicted_rms_error_mg away from the reference
+  // temperature (stated over all directions: an upper bound for the cap's), else
+  // predicted_rms_error_mg(temp_c). What a gate on the predicted error compares: a carrier that
+  // never points the other directions up is not judged by the priors' error there.
+  double predicted_rms_error_reachable_mg(double temp_c) const;
 
   // The identity correction for readings in g or m/s^2 (an "uncalibrated" placeholder).
   static Calibration nominal(InputUnits units, double gravity_mps2 = 9.80665);
