@@ -96,10 +96,14 @@ double Calibration::predicted_rms_error_reachable_mg(double temp_c) const {
   const double all = predicted_rms_error_mg(temp_c);
   if (!reachable || !std::isfinite(reachable->predicted_rms_error_mg) || !std::isfinite(all))
     return all;
-  const double at_reference = temperature ? predicted_rms_error_mg(temperature->reference_c) : all;
+  // At the reference temperature (or none given) the reachable figure itself; away from it,
+  // plus the growth the temperature model states.
+  const double r = reachable->predicted_rms_error_mg;
+  if (!temperature || !std::isfinite(temp_c))
+    return r;
+  const double at_reference = predicted_rms_error_mg(temperature->reference_c);
   const double growth =
       std::isfinite(at_reference) ? std::max(all * all - at_reference * at_reference, 0.0) : 0.0;
-  const double r = reachable->predicted_rms_error_mg;
   return std::sqrt(r * r + growth);
 }
 
