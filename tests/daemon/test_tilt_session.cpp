@@ -19,6 +19,7 @@
 
 #include "calib/error_metric.hpp"
 #include "calib/next_best.hpp"
+#include "common/run_program.hpp"
 #include "daemon_process.hpp"
 #include "io/calibration_file.hpp"
 #include "io/calibration_json.hpp"
@@ -59,6 +60,7 @@ struct TiltRun {
   std::vector<std::string> prior_dominated;
   double max_tilt_held_deg = 0.0;  // of the poses held, from lying level (true frame)
   bool progress_had_both = false;  // a "solution" event carried both predicted figures
+  std::string shown;               // what `accelctl show` printed of the stored calibration
 };
 
 // The true up direction of a hold whose raw mean points along `raw_dir` (unit, nominal g): the
@@ -145,6 +147,26 @@ TiltRun run_tilt_session(std::uint64_t seed) {
   if (run.accepted) {
     const Calibration stored = io::load_calibration(daemon.state_dir() / "calibration.json");
     EXPECT_TRUE(stored.reachable.has_value());
+    run.shown = run_program({ACCELCTL_PATH, "--socket", daemon.socket_path().string(), "show"},
+                            RunOptions{.stdin_file = {}, .merge_stderr = true, .timeout = 10s})
+                    .out;
+    if (stored.reachable) {
+      // accelctl show states the reachable figure beside the one over all directions, and
+      // names what rests on the prior.
+      EXPECT_NE(run.shown.find(
+                    fmt::format("reachable:  up within {:.1f} deg", stored.reachable->tilt_deg)),
+                std::string::npos)
+          << run.shown;
+      EXPECT_NE(run.shown.find(fmt::format("predicted RMS error {:.3f} mg over those directions",
+                                           stored.reachable->predicted_rms_error_mg)),
+                std::string::npos)
+          << run.shown;
+      if (!stored.prior_dominated.empty()) {
+        EXPECT_NE(run.shown.find("resting on the datasheet prior"), std::string::npos) << run.shown;
+        EXPECT_NE(run.shown.find(" " + stored.prior_dominated.front()), std::string::npos)
+            << run.shown;
+      }
+    }
   }
   return run;
 }

@@ -110,7 +110,9 @@ int cmd_calibrate(const Common& c, bool start, double max_wait_s) {
     } else if (auto* p = std::get_if<protocol::CalProgress>(&message)) {
       view.orientations = p->orientations;
       view.min_orientations = p->min_orientations;
-      view.predicted_mg = p->predicted_error_mg;
+      // A tilt-limited carrier's session aims at the reachable figure: that is the one to watch.
+      view.predicted_mg =
+          p->reachable_predicted_error_mg ? p->reachable_predicted_error_mg : p->predicted_error_mg;
       view.next = p->next_orientation;
       view.next_hint = p->next_hint;
       if (p->event == "hold") {
@@ -122,13 +124,21 @@ int cmd_calibrate(const Common& c, bool start, double max_wait_s) {
           view.print(
               fmt::format("  pose {} collected: {}", p->orientations, p->message.value_or("")));
         } else if (p->event == "solution") {
-          view.print(fmt::format("  solution from {} poses: predicted error {:.2f} mg{}",
-                                 p->orientations, p->predicted_error_mg.value_or(NAN),
-                                 p->next_hint ? "; next: " + *p->next_hint : ""));
+          const std::string predicted =
+              p->reachable_predicted_error_mg
+                  ? fmt::format(
+                        "{:.2f} mg within {:.0f} deg of rest ({:.1f} mg over all "
+                        "directions)",
+                        *p->reachable_predicted_error_mg, p->reachable_tilt_deg.value_or(0.0),
+                        p->predicted_error_mg.value_or(NAN))
+                  : fmt::format("{:.2f} mg", p->predicted_error_mg.value_or(NAN));
+          view.print(fmt::format("  solution from {} poses: predicted error {}{}", p->orientations,
+                                 predicted, p->next_hint ? "; next: " + *p->next_hint : ""));
         } else if (p->event == "started") {
           view.print("calibration started: hold the sensor still in one pose after another");
         } else if (p->event == "solving") {
-          view.print(fmt::format("solving with {} poses...", p->orientations));
+          view.print(fmt::format("solving with {} poses{}", p->orientations,
+                                 p->message ? ": " + *p->message : "..."));
         } else if (p->message) {
           view.print("  " + *p->message);
         }

@@ -85,10 +85,21 @@ double angle_deg(const protocol::Vector3& a, const protocol::Vector3& b) {
 std::string format_progress(const protocol::CalProgress& p) {
   std::string out =
       fmt::format("{:<11} orientations {}/{}", p.event, p.orientations, p.min_orientations);
-  if (p.predicted_error_mg)
-    out += fmt::format("  predicted {:.2f} mg", *p.predicted_error_mg);
-  if (p.target_error_mg)
-    out += fmt::format(" (target {:.2f})", *p.target_error_mg);
+  if (p.reachable_predicted_error_mg) {
+    // A tilt-limited carrier: the target is on the reachable figure; the other is what small
+    // tilts cannot see.
+    out += fmt::format("  predicted {:.2f} mg within {:.0f} deg of rest",
+                       *p.reachable_predicted_error_mg, p.reachable_tilt_deg.value_or(0.0));
+    if (p.target_error_mg)
+      out += fmt::format(" (target {:.2f})", *p.target_error_mg);
+    if (p.predicted_error_mg)
+      out += fmt::format(", {:.1f} mg over all directions", *p.predicted_error_mg);
+  } else {
+    if (p.predicted_error_mg)
+      out += fmt::format("  predicted {:.2f} mg", *p.predicted_error_mg);
+    if (p.target_error_mg)
+      out += fmt::format(" (target {:.2f})", *p.target_error_mg);
+  }
   if (p.next_hint)
     out += "  next: " + *p.next_hint;
   if (p.message)
@@ -126,6 +137,38 @@ std::string format_calibration(const nlohmann::json& c) {
         q.value("predicted_rms_error_mg", std::numeric_limits<double>::quiet_NaN()),
         q.value("residual_rms_mg", 0.0), q.value("residual_max_mg", 0.0),
         q.value("orientations", 0), q.value("converged", false) ? "yes" : "no");
+  }
+  if (const auto r = c.find("reachable"); r != c.end() && r->is_object()) {
+    const auto up = r->value("up", nlohmann::json::array({0.0, 0.0, 0.0}));
+    out += fmt::format(
+        "reachable:  up within {:.1f} deg of ({:+.3f} {:+.3f} {:+.3f}): predicted RMS error {} "
+        "over those directions (the figure above is over all)\n",
+        r->value("tilt_deg", 0.0), up[0].get<double>(), up[1].get<double>(), up[2].get<double>(),
+        r->contains("predicted_rms_error_mg")
+            ? fmt::format("{:.3f} mg", r->value("predicted_rms_error_mg", 0.0))
+            : std::string("unbounded"));
+  }
+  if (const auto prior = c.find("parameters"); prior != c.end() && prior->is_object()) {
+    const auto names = prior->value("prior_dominated", nlohmann::json::array());
+    if (!names.empty()) {
+      std::string list;
+      for (const auto& n : names)
+        list += " " + n.get<std::string>();
+      out +=
+          "prior:      resting on the datasheet prior (the holds did not determine them):" + list +
+          "\n";
+    }
+  }
+  if (const auto g = c.find("gyro"); g != c.end() && g->is_object()) {
+    const auto q = g->value("quality", nlohmann::json::object());
+    out += fmt::format(
+        "gyro:       {:.3f} deg RMS over {} turns (nominal correction {:.3f} deg), input units "
+        "{}\n",
+        q.value("residual_rms_deg", std::numeric_limits<double>::quiet_NaN()), q.value("pairs", 0),
+        q.value("uncalibrated_rms_deg", std::numeric_limits<double>::quiet_NaN()),
+        g->value("input_units", "?"));
+  } else {
+    out += "gyro:       not calibrated\n";
   }
   if (const auto t = c.find("temperature"); t != c.end() && t->is_object()) {
     // Offset drift in mg/C when the input is in g (the simulator's, the daemon's), else in
