@@ -260,20 +260,20 @@ void read_calibration(const Config& c, const toml::table* t, CalibrationConfig& 
 void read_health(const Config& c, const toml::table* t, HealthConfig& s) {
   TableReader r(c, t, "health");
   r.read("enabled", s.enabled);
-  r.read_range("window_s", s.window_s, 1.0, 3600.0);
+  r.read_range("window_s", s.check.window_s, 1.0, 3600.0);
   r.read("refine", s.refine);
   r.read_range("refine_temp_bucket_c", s.refine_temp_bucket_c, 1.0, 50.0);
   r.read_range("refine_min_improvement", s.refine_min_improvement, 0.0, 0.9);
-  r.read_range("degraded_sigmas", s.degraded_sigmas, 1.0, 100.0);
-  r.read_range("recalibrate_sigmas", s.recalibrate_sigmas, 1.0, 100.0);
-  if (s.recalibrate_sigmas < s.degraded_sigmas) {
+  r.read_range("degraded_sigmas", s.check.degraded_sigmas, 1.0, 100.0);
+  r.read_range("recalibrate_sigmas", s.check.recalibrate_sigmas, 1.0, 100.0);
+  if (s.check.recalibrate_sigmas < s.check.degraded_sigmas) {
     const toml::node* n = t->get("recalibrate_sigmas");
     r.fail(n != nullptr ? *n : *t->get("degraded_sigmas"), "recalibrate_sigmas",
            fmt::format("{} is below degraded_sigmas ({}): recalibrate must be the stronger verdict",
-                       s.recalibrate_sigmas, s.degraded_sigmas));
+                       s.check.recalibrate_sigmas, s.check.degraded_sigmas));
   }
-  r.read_range("recalibrate_windows", s.recalibrate_windows, 1, 1000);
-  r.read_range("max_predicted_error_mg", s.max_predicted_error_mg, 0.01, 1000.0);
+  r.read_range("recalibrate_windows", s.check.recalibrate_windows, 1, 1000);
+  r.read_range("max_predicted_error_mg", s.check.max_predicted_error_mg, 0.01, 1000.0);
   r.finish();
 }
 

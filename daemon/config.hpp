@@ -10,6 +10,9 @@
 #include <string_view>
 #include <vector>
 
+#include "calib/health_monitor.hpp"
+#include "calib/service_refinement.hpp"
+
 namespace toml {
 inline namespace v3 {
 class table;
@@ -111,17 +114,16 @@ struct CalibrationConfig {
 // meaning of each figure is calib::HealthOptions'.
 struct HealthConfig {
   bool enabled = true;
-  double window_s = 10.0;                // still time averaged into one check
-  double degraded_sigmas = 3.0;          // beyond this many expected spreads: degraded
-  double recalibrate_sigmas = 6.0;       // beyond this many ...
-  int recalibrate_windows = 3;           // ... in this many checks in a row: recalibrate
-  double max_predicted_error_mg = 10.0;  // a prediction above it at this temperature: degraded
+  // The check's own options (window_s, degraded_sigmas, recalibrate_sigmas,
+  // recalibrate_windows, max_predicted_error_mg): the library's type and defaults, so the
+  // daemon's defaults cannot drift from the library's.
+  calib::HealthOptions check;
   // In-service refinement (docs/detector.md#in-service-refinement): still windows that add a
   // direction or a temperature bucket are kept, and a re-solve replaces the stored calibration
   // when it predicts refine_min_improvement less where the sensor now is.
   bool refine = true;
-  double refine_temp_bucket_c = 5.0;
-  double refine_min_improvement = 0.1;
+  double refine_temp_bucket_c = calib::RefineOptions{}.temp_bucket_c;
+  double refine_min_improvement = calib::RefineOptions{}.min_improvement;
 };
 
 struct SocketConfig {

@@ -27,16 +27,6 @@ namespace {
 // Nominal g -> m/s^2 when there is no calibration: the reading scaled, "calibrated": false.
 constexpr double kNominalScale = kStandardGravity;
 
-calib::HealthOptions health_options(const HealthConfig& c) {
-  calib::HealthOptions o;
-  o.window_s = c.window_s;
-  o.degraded_sigmas = c.degraded_sigmas;
-  o.recalibrate_sigmas = c.recalibrate_sigmas;
-  o.recalibrate_windows = c.recalibrate_windows;
-  o.max_predicted_error_mg = c.max_predicted_error_mg;
-  return o;
-}
-
 calib::RefineOptions refine_options(const Config& c) {
   calib::RefineOptions o;
   o.distinct_angle_deg = c.calibration.distinct_angle_deg;
@@ -52,7 +42,7 @@ Daemon::Daemon(Config config, DaemonOptions options)
     : config_(std::move(config)),
       options_(std::move(options)),
       signals_({SIGTERM, SIGINT, SIGHUP}),
-      health_(health_options(config_.health)) {
+      health_(config_.health.check) {
   ::signal(SIGPIPE, SIG_IGN);
   loop_.add_fd(
       signals_.fd(), EPOLLIN, [this](std::uint32_t) { on_signal(); }, "signals");
@@ -214,7 +204,7 @@ void Daemon::reload() {
     config_ = std::move(next);
     config_.sensor = sensor;  // the running sensor stays as it was started
     config_.sim = sim;
-    health_ = calib::HealthMonitor(health_options(config_.health));  // set_calibration follows
+    health_ = calib::HealthMonitor(config_.health.check);  // set_calibration follows
     health_report_.reset();
     load_stored_calibration();
     if (moved)

@@ -120,11 +120,11 @@ TEST(LoadConfig, EveryKeyIsReadIntoItsField) {
   EXPECT_EQ(c.calibration.reachable_tilt_deg, 15.0);
   EXPECT_NEAR(c.gravity(), 9.806, 0.002);  // WGS-84 at 45 degrees, 100 m
   EXPECT_FALSE(c.health.enabled);
-  EXPECT_EQ(c.health.window_s, 20.0);
-  EXPECT_EQ(c.health.degraded_sigmas, 4.0);
-  EXPECT_EQ(c.health.recalibrate_sigmas, 8.0);
-  EXPECT_EQ(c.health.recalibrate_windows, 5);
-  EXPECT_EQ(c.health.max_predicted_error_mg, 7.0);
+  EXPECT_EQ(c.health.check.window_s, 20.0);
+  EXPECT_EQ(c.health.check.degraded_sigmas, 4.0);
+  EXPECT_EQ(c.health.check.recalibrate_sigmas, 8.0);
+  EXPECT_EQ(c.health.check.recalibrate_windows, 5);
+  EXPECT_EQ(c.health.check.max_predicted_error_mg, 7.0);
   EXPECT_EQ(c.socket.path, "/tmp/a.sock");
   EXPECT_EQ(c.socket.mode, 0600u);
   EXPECT_EQ(c.socket.group, "root");
@@ -200,17 +200,18 @@ std::vector<RangeCase> range_cases() {
        [](auto& c) { return c.calibration.max_residual_rms_mg; }},
       {"calibration", "max_predicted_error_mg", "0", "1000", "-1", "1001",
        [](auto& c) { return c.calibration.max_predicted_error_mg; }},
-      {"health", "window_s", "1", "3600", "0.5", "3601", [](auto& c) { return c.health.window_s; }},
+      {"health", "window_s", "1", "3600", "0.5", "3601",
+       [](auto& c) { return c.health.check.window_s; }},
       // The two sigmas also keep recalibrate >= degraded (defaults 3 and 6): each is taken to
       // the other's default at that end.
       {"health", "degraded_sigmas", "1", "6", "0.5", "101",
-       [](auto& c) { return c.health.degraded_sigmas; }},
+       [](auto& c) { return c.health.check.degraded_sigmas; }},
       {"health", "recalibrate_sigmas", "3", "100", "0.5", "101",
-       [](auto& c) { return c.health.recalibrate_sigmas; }},
+       [](auto& c) { return c.health.check.recalibrate_sigmas; }},
       {"health", "recalibrate_windows", "1", "1000", "0", "1001",
-       [](auto& c) { return c.health.recalibrate_windows; }},
+       [](auto& c) { return c.health.check.recalibrate_windows; }},
       {"health", "max_predicted_error_mg", "0.01", "1000", "0.001", "1001",
-       [](auto& c) { return c.health.max_predicted_error_mg; }},
+       [](auto& c) { return c.health.check.max_predicted_error_mg; }},
       {"socket", "max_clients", "1", "4096", "0", "4097",
        [](auto& c) { return c.socket.max_clients; }},
       {"socket", "max_line", "64", "1048576", "63", "1048577",
@@ -284,7 +285,7 @@ TEST(LoadConfig, HealthRecalibrateSigmasBelowDegradedIsRefusedAtTheKey) {
                        path.string() + ":2:19: [health] recalibrate_sigmas: 6 is below"))
       << error_of(path.string());
   spit(path, "[health]\ndegraded_sigmas = 7\nrecalibrate_sigmas = 7\n");
-  EXPECT_EQ(load_config(path.string()).health.recalibrate_sigmas, 7.0);
+  EXPECT_EQ(load_config(path.string()).health.check.recalibrate_sigmas, 7.0);
 }
 
 TEST(LoadConfig, IntegerKeysAreRangeCheckedInTheirOwnTypeNotCutToInt) {
