@@ -118,6 +118,15 @@ NextBestPose stored_next_best(const Calibration& cal, const StoredUncertainty& s
   for (int a = 0; a < 3; ++a)
     noise(a, a) = std::max(median(var[a]) / n_next, kMinResidualSigma * kMinResidualSigma) *
                   scatter * scatter;
+  if (cal.reachable && cal.reachable->up.squaredNorm() > 0.0) {
+    // A tilt-limited carrier: the solver proposes only directions it can reach and lowers the
+    // error over them; the same cap (as many points as the solver's) and weight here.
+    constexpr int kReachablePoints = 400;
+    const auto cap = fibonacci_cap(std::max(candidates, kReachablePoints), cal.reachable->up,
+                                   cal.reachable->tilt_deg);
+    return next_best_orientation(s.theta, s.free, s.covariance, noise, cap,
+                                 error_weight_over(s.theta, s.free, cap));
+  }
   return next_best_orientation(s.theta, s.free, s.covariance, noise, candidates);
 }
 

@@ -50,7 +50,9 @@ struct HoldFit {
 HoldFit hold_fit(const Calibration& cal, const OrientationRecord& o);
 
 // Where to hold next, with the noise of the median hold (and the solver's excess-scatter factor
-// recomputed from the stored residuals), as the solver's own next-best search.
+// recomputed from the stored residuals), as the solver's own next-best search: for a
+// tilt-limited carrier (`reachable`) among the directions it can reach, with the figures over
+// them.
 NextBestPose stored_next_best(const Calibration& cal, const StoredUncertainty& s,
                               int candidates = 400);
 

@@ -92,6 +92,14 @@ ordered_json summary(const ReportInputs& in) {
     j["matrix"].push_back(vec(cal.matrix.row(r).transpose()));
   j["bias"] = vec(cal.bias);
   j["prior_dominated"] = cal.prior_dominated;
+  if (cal.reachable) {
+    // A tilt-limited carrier: the figure over the directions it can reach (the next-best pose
+    // below is one of them), beside the one over all directions.
+    ordered_json reachable{{"tilt_deg", cal.reachable->tilt_deg}, {"up", vec(cal.reachable->up)}};
+    if (std::isfinite(cal.reachable->predicted_rms_error_mg))
+      reachable["predicted_rms_error_mg"] = cal.reachable->predicted_rms_error_mg;
+    j["reachable"] = reachable;
+  }
   return j;
 }
 

@@ -3,6 +3,8 @@
 // parameters), also after the calibration went through its JSON text, in any input units.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <numbers>
 #include <random>
 
 #include "calib/error_metric.hpp"
@@ -77,6 +79,40 @@ INSTANTIATE_TEST_SUITE_P(Models, StoredUncertaintyTest,
                                            Case{Model::kFull, InputUnits::kRaw, 16},
                                            Case{Model::kBiasScale, InputUnits::kG, 8},
                                            Case{Model::kPaper, InputUnits::kG, 5}));
+
+// A tilt-limited carrier (15 degrees): the stored next-best pose is a reachable one, and its
+// figures are over the reachable directions, as the solver's were.
+TEST(StoredUncertainty, ATiltLimitedCarriersNextBestIsReachableAsTheSolversWas) {
+  std::mt19937_64 rng(11);
+  const test::Truth truth = test::random_mpu6050(rng);
+  std::vector<Orientation> holds;
+  const Eigen::Vector3d rest = Eigen::Vector3d::UnitZ();
+  for (int i = 0; i < 7; ++i) {
+    // Up within 15 degrees of rest: a small random tilt of +Z.
+    const Eigen::Vector3d tilt = test::random_direction(rng).cross(rest);
+    const Eigen::Vector3d up =
+        (rest + std::tan(14.0 * std::numbers::pi / 180.0) * tilt.normalized() * (0.3 + 0.1 * i))
+            .normalized();
+    holds.push_back(test::make_hold(truth, up, {}, rng, 1.0, Eigen::Vector3d::Zero()));
+  }
+  SolverOptions o;
+  o.reachable_tilt_deg = 15.0;
+  const SolveResult r = solve(holds, o);
+  ASSERT_TRUE(r.calibration.reachable) << r.reason;
+  ASSERT_GT(r.calibration.covariance.size(), 0) << r.reason;
+  const Calibration cal = io::parse_calibration(io::calibration_to_text(r.calibration), "cal");
+  const auto s = stored_uncertainty(cal);
+  ASSERT_TRUE(s.has_value());
+  const NextBestPose next = stored_next_best(cal, *s);
+  const double cap_cos = std::cos(15.0 * std::numbers::pi / 180.0);
+  EXPECT_GE(next.direction.dot(cal.reachable->up), cap_cos - 1e-9) << next.direction.transpose();
+  EXPECT_GT(next.direction.dot(r.next_best_direction), 0.999)
+      << next.direction.transpose() << " vs " << r.next_best_direction.transpose();
+  const double reachable = cal.reachable->predicted_rms_error_mg;
+  EXPECT_NEAR(next.current_rms_mg, reachable, 1e-3 * reachable);
+  EXPECT_NEAR(next.predicted_rms_mg, r.next_best_predicted_mg, 1e-3 * r.next_best_predicted_mg);
+  EXPECT_LT(reachable, 0.5 * cal.quality.predicted_rms_error_mg);
+}
 
 TEST(StoredUncertainty, NoneWithoutACovariance) {
   Calibration cal = Calibration::nominal(InputUnits::kG);

@@ -442,6 +442,11 @@ def section_summary(doc):
     holds = doc["holds"]
     rejected = sum(1 for h in holds if h["rejected"])
     out = ['<div class="cards">']
+    reach = cal.get("reachable")
+    if reach:
+        out.append(card(f'predicted error within {reach["tilt_deg"]:.0f}° of rest',
+                        fmt(reach.get("predicted_rms_error_mg")), "mg rms",
+                        "reachable_predicted_mg"))
     out.append(card("predicted error, all directions", fmt(q.get("predicted_rms_error_mg")),
                     "mg rms", "predicted_rms_error_mg"))
     out.append(card("residual |a| − g", fmt(q.get("residual_rms_mg")), "mg rms",
@@ -452,7 +457,8 @@ def section_summary(doc):
                     f"{len(holds)} holds, {rejected} rejected"))
     nb = doc.get("next_best")
     if nb:
-        out.append(card("after one more hold (next best)",
+        out.append(card("after one more hold (next best"
+                        + (", reachable)" if reach else ")"),
                         fmt(nb["predicted_rms_error_mg"]), "mg rms", "next_best_mg"))
     out.append("</div>")
     rows = [("model", cal["model"]), ("input units", cal["input_units"]),
