@@ -38,7 +38,9 @@ TEST(Calibration, ThePredictedErrorOverTheReachableDirectionsGrowsWithTemperatur
   t.predicted_mse_mg2 = {1600.0, 0.0, 1.0};  // 40^2 at the reference, + 1 mg^2 per C^2
   c.temperature = t;
   EXPECT_DOUBLE_EQ(c.predicted_rms_error_reachable_mg(25.0), 3.0);
-  EXPECT_DOUBLE_EQ(c.predicted_rms_error_reachable_mg(29.0), 5.0);  // sqrt(9 + 16)
+  // sqrt(9 + 16), the 16 the difference of 1616 and 1600: a few ULPs of those (aarch64 fuses the
+  // multiply-adds, 24 ULPs of 5 off), not of 5.
+  EXPECT_NEAR(c.predicted_rms_error_reachable_mg(29.0), 5.0, 1e-12);
   EXPECT_DOUBLE_EQ(c.predicted_rms_error_mg(29.0), std::sqrt(1616.0));
   c.reachable->predicted_rms_error_mg = NAN;  // not stated: the figure over all directions
   EXPECT_DOUBLE_EQ(c.predicted_rms_error_reachable_mg(29.0), std::sqrt(1616.0));
