@@ -75,12 +75,27 @@ std::optional<StoredUncertainty> stored_uncertainty(const Calibration& cal) {
   return s;
 }
 
-double predicted_error_mg(const StoredUncertainty& s, const Eigen::Vector3d& up) {
+namespace {
+
+// Covariance (g^2) of the corrected reading's error when the specific force points along `up`.
+Eigen::Matrix3d error_covariance(const StoredUncertainty& s, const Eigen::Vector3d& up) {
   const Eigen::Matrix<double, 3, kNumParams> a = correction_jacobian(s.theta, up.normalized());
   Eigen::MatrixXd af(3, static_cast<Eigen::Index>(s.free.size()));
   for (std::size_t i = 0; i < s.free.size(); ++i)
     af.col(static_cast<Eigen::Index>(i)) = a.col(s.free[i]);
-  return 1000.0 * std::sqrt(std::max((af * s.covariance * af.transpose()).trace(), 0.0));
+  return af * s.covariance * af.transpose();
+}
+
+}  // namespace
+
+double predicted_error_mg(const StoredUncertainty& s, const Eigen::Vector3d& up) {
+  return 1000.0 * std::sqrt(std::max(error_covariance(s, up).trace(), 0.0));
+}
+
+double predicted_tilt_error_mg(const StoredUncertainty& s, const Eigen::Vector3d& up) {
+  const Eigen::Vector3d u = up.normalized();
+  const Eigen::Matrix3d across = Eigen::Matrix3d::Identity() - u * u.transpose();
+  return 1000.0 * std::sqrt(std::max((across * error_covariance(s, up) * across).trace(), 0.0));
 }
 
 double predicted_rms_error_mg(const StoredUncertainty& s) {

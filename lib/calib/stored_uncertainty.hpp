@@ -37,6 +37,10 @@ std::optional<StoredUncertainty> stored_uncertainty(const Calibration& cal);
 // Predicted RMS length of the error of the corrected acceleration (mg) when the specific force
 // points along the unit vector `up` (sensor frame): sqrt(trace(A(u) C A(u)^T)).
 double predicted_error_mg(const StoredUncertainty& s, const Eigen::Vector3d& up);
+// Its part across `up`: what a tilt reading taken at rest along `up` is made of (1 mg of it is
+// 0.0573 deg of tilt). A tilt-limited carrier determines this part even where the error over
+// all directions rests on the priors (docs/solver.md#tilt-limited-carriers).
+double predicted_tilt_error_mg(const StoredUncertainty& s, const Eigen::Vector3d& up);
 // Over all directions: quality.predicted_rms_error_mg.
 double predicted_rms_error_mg(const StoredUncertainty& s);
 

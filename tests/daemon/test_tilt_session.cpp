@@ -19,6 +19,7 @@
 
 #include "calib/error_metric.hpp"
 #include "calib/next_best.hpp"
+#include "calib/stored_uncertainty.hpp"
 #include "common/run_program.hpp"
 #include "daemon_process.hpp"
 #include "io/calibration_file.hpp"
@@ -57,6 +58,8 @@ struct TiltRun {
   double achieved_all_mg = NAN;
   double achieved_reachable_mg = NAN;
   Eigen::Vector2d tilt_plane_offset_mg = Eigen::Vector2d::Constant(NAN);
+  // Its RMS length as the stored covariance predicts it (calib::predicted_tilt_error_mg).
+  double tilt_error_predicted_mg = NAN;
   std::vector<std::string> prior_dominated;
   double max_tilt_held_deg = 0.0;  // of the poses held, from lying level (true frame)
   bool progress_had_both = false;  // a "solution" event carried both predicted figures
@@ -143,6 +146,8 @@ TiltRun run_tilt_session(std::uint64_t seed) {
   const Eigen::Vector3d reading = truth.matrix.inverse() * g_up + truth.bias;
   const Eigen::Vector3d error = solved.apply(reading, reference) - g_up;
   run.tilt_plane_offset_mg = 1000.0 / truth.gravity_mps2 * error.head<2>();
+  if (const auto u = calib::stored_uncertainty(solved); u && solved.reachable)
+    run.tilt_error_predicted_mg = calib::predicted_tilt_error_mg(*u, solved.reachable->up);
   // Stored where the configuration says.
   if (run.accepted) {
     const Calibration stored = io::load_calibration(daemon.state_dir() / "calibration.json");
@@ -160,6 +165,8 @@ TiltRun run_tilt_session(std::uint64_t seed) {
       EXPECT_NE(run.shown.find(fmt::format("predicted RMS error {:.3f} mg over those directions",
                                            stored.reachable->predicted_rms_error_mg)),
                 std::string::npos)
+          << run.shown;
+      EXPECT_NE(run.shown.find("at rest:    the tilt reading's predicted error"), std::string::npos)
           << run.shown;
       if (!stored.prior_dominated.empty()) {
         EXPECT_NE(run.shown.find("resting on the datasheet prior"), std::string::npos) << run.shown;
@@ -183,12 +190,12 @@ TEST(DaemonTiltLimitedCarrier, GuidedSessionEndsInFewPosesAndItsReachablePredict
     std::printf(
         "seed %2llu: %zu poses (%zu distinct, max tilt %.1f deg)%s; reachable achieved %.3f mg "
         "predicted %.3f mg%s; all directions achieved %.2f mg predicted %.2f mg; tilt-plane "
-        "offset %+.3f %+.3f mg; prior_dominated: %s\n",
+        "offset %+.3f %+.3f mg (predicted RMS %.3f); prior_dominated: %s\n",
         static_cast<unsigned long long>(r.seed), r.holds, r.orientations, r.max_tilt_held_deg,
         r.ended_by_itself ? "" : " (not ended by itself)", r.achieved_reachable_mg,
         r.predicted_reachable_mg, r.achieved_reachable_mg <= r.predicted_reachable_mg ? "" : " (!)",
         r.achieved_all_mg, r.predicted_all_mg, r.tilt_plane_offset_mg.x(),
-        r.tilt_plane_offset_mg.y(), pd.c_str());
+        r.tilt_plane_offset_mg.y(), r.tilt_error_predicted_mg, pd.c_str());
   }
   std::size_t covered = 0, within_2mg = 0, most_poses = 0;
   double worst_offset_mg = 0.0;
@@ -219,6 +226,8 @@ TEST(DaemonTiltLimitedCarrier, GuidedSessionEndsInFewPosesAndItsReachablePredict
     EXPECT_GT(r.predicted_all_mg, 3.0 * r.predicted_reachable_mg);
     EXPECT_LE(std::abs(r.tilt_plane_offset_mg.x()), 2.0);
     EXPECT_LE(std::abs(r.tilt_plane_offset_mg.y()), 2.0);
+    // ... and within three times the predicted RMS of the tilt reading's error at rest.
+    EXPECT_LE(r.tilt_plane_offset_mg.norm(), 3.0 * r.tilt_error_predicted_mg);
   }
   // The prediction is an RMS over the estimation noise: it covers most seeds, not every one.
   EXPECT_GE(static_cast<double>(covered), 0.9 * static_cast<double>(runs.size()))

@@ -114,6 +114,55 @@ TEST(StoredUncertainty, ATiltLimitedCarriersNextBestIsReachableAsTheSolversWas) 
   EXPECT_LT(reachable, 0.5 * cal.quality.predicted_rms_error_mg);
 }
 
+// The tilt reading at rest of a carrier that tilts at most 15 degrees: its predicted error
+// (the part of the corrected reading's error across the resting up) against the error achieved
+// over 200 trials, each a truth drawn within the datasheet tolerances and 6 holds. The prediction
+// is an RMS over the truth's prior as well as the noise (the datasheet tolerance as one standard
+// deviation, wider than these uniform draws): it must cover the achieved RMS (by about 10 %
+// here; 200 trials estimate that RMS to about 3.5 %) without being loose by more than a factor
+// of two, and it must be far below the error over all directions.
+TEST(StoredUncertainty, ATiltLimitedCarriersTiltErrorAtRestIsPredicted) {
+  std::mt19937_64 rng(5);
+  const Eigen::Vector3d rest = Eigen::Vector3d::UnitZ();
+  double achieved_sq = 0.0, predicted_sq = 0.0;
+  int trials = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const test::Truth truth = test::random_mpu6050(rng);
+    std::vector<Orientation> holds;
+    holds.push_back(test::make_hold(truth, rest, {}, rng));
+    for (int i = 0; i < 5; ++i) {
+      const double azimuth = 2.0 * std::numbers::pi * (i + 0.3 * (trial % 3)) / 5.0;
+      const double tilt = 14.0 * std::numbers::pi / 180.0;
+      const Eigen::Vector3d up(std::sin(tilt) * std::cos(azimuth),
+                               std::sin(tilt) * std::sin(azimuth), std::cos(tilt));
+      holds.push_back(test::make_hold(truth, up, {}, rng));
+    }
+    SolverOptions o;
+    o.reachable_tilt_deg = 15.0;
+    const SolveResult r = solve(holds, o);
+    ASSERT_TRUE(r.calibration.reachable) << r.reason;
+    ASSERT_GT(r.calibration.covariance.size(), 0) << r.reason;
+    const Calibration& cal = r.calibration;
+    const auto s = stored_uncertainty(cal);
+    ASSERT_TRUE(s.has_value());
+    const double tilt_mg = predicted_tilt_error_mg(*s, cal.reachable->up);
+    const double total_mg = predicted_error_mg(*s, cal.reachable->up);
+    EXPECT_GT(tilt_mg, 0.0);
+    EXPECT_LT(tilt_mg, total_mg);
+    EXPECT_LT(tilt_mg, 0.1 * cal.quality.predicted_rms_error_mg);
+    // The corrected reading at rest, in g, against the true up (+Z in the truth's frame).
+    const Eigen::Vector3d a =
+        cal.matrix * (truth.reading(rest) - cal.bias) / cal.gravity_mps2 - rest;
+    achieved_sq += 1e6 * a.head<2>().squaredNorm();
+    predicted_sq += tilt_mg * tilt_mg;
+    ++trials;
+  }
+  const double achieved = std::sqrt(achieved_sq / trials);
+  const double predicted = std::sqrt(predicted_sq / trials);
+  EXPECT_LE(achieved, predicted) << "achieved " << achieved << " mg, predicted " << predicted;
+  EXPECT_GE(achieved, predicted / 2.0) << "achieved " << achieved << " mg, predicted " << predicted;
+}
+
 TEST(StoredUncertainty, NoneWithoutACovariance) {
   Calibration cal = Calibration::nominal(InputUnits::kG);
   EXPECT_FALSE(stored_uncertainty(cal).has_value());

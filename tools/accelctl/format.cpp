@@ -6,6 +6,9 @@
 #include <cmath>
 #include <limits>
 
+#include "calib/stored_uncertainty.hpp"
+#include "io/calibration_json.hpp"
+
 namespace accelcal::accelctl {
 
 std::string format_status(const protocol::Status& s) {
@@ -147,6 +150,19 @@ std::string format_calibration(const nlohmann::json& c) {
         r->contains("predicted_rms_error_mg")
             ? fmt::format("{:.3f} mg", r->value("predicted_rms_error_mg", 0.0))
             : std::string("unbounded"));
+    // What the carrier needs is its tilt reading at rest: that part of the error is measured
+    // even where the figure over all directions rests on the priors.
+    try {
+      const Calibration cal = io::calibration_from_json(c, "calibration");
+      if (const auto s = calib::stored_uncertainty(cal); s && cal.reachable) {
+        const double mg = calib::predicted_tilt_error_mg(*s, cal.reachable->up);
+        out += fmt::format(
+            "at rest:    the tilt reading's predicted error {:.3f} mg ({:.3f} deg), RMS\n", mg,
+            std::atan(mg / 1000.0) * 180.0 / M_PI);
+      }
+    } catch (const std::exception&) {
+      // A file the daemon could not read would not be shown here; nothing more to add.
+    }
   }
   if (const auto prior = c.find("parameters"); prior != c.end() && prior->is_object()) {
     const auto names = prior->value("prior_dominated", nlohmann::json::array());
