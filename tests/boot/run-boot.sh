@@ -39,6 +39,7 @@ deadline=$((SECONDS + timeout_s))
 
 # --- what the host needs (the same packages as tests/vm) ---------------------------------
 source "$source_dir/tests/vm/host-lib.sh"
+source "$here/boot-lib.sh"
 vm_host_packages qemu-system-x86_64 busybox cpio modinfo
 vm_static_busybox
 [[ $(id -u) -eq 0 ]] || fail "the boot test runs as root (mmdebstrap --mode=root, the image's owners)"
@@ -59,23 +60,14 @@ if [[ -z $deb ]]; then
   deb=${debs[0]}
 fi
 [[ -f $deb ]] || fail "no package $deb"
-version=$(dpkg-deb -f "$deb" Version)
-arch=$(dpkg-deb -f "$deb" Architecture)
 cp "$deb" "$results/debs/"
-# The upgrade: the same package rebuilt with a higher version (what a new release looks like
-# to dpkg: same conffile, new version). dpkg-deb -R / -b keeps owners and modes.
-upgrade_version="$version+boottest1"
-repack=$results/repack
-dpkg-deb -R "$deb" "$repack"
-sed -i "s/^Version: .*/Version: $upgrade_version/" "$repack/DEBIAN/control"
-dpkg-deb -Zxz -z1 -b "$repack" "$results/debs/accelcal_${upgrade_version}_$arch.deb" >/dev/null
-rm -rf "$repack"
+# The upgrade: the same package rebuilt with a higher version.
+boot_upgrade_package "$deb" "$results/debs"
+version=$boot_version upgrade_version=$boot_upgrade_version arch=$boot_arch
 log "packages: $(basename "$deb") and accelcal_${upgrade_version}_$arch.deb ($((SECONDS - t0)) s)"
 
 # --- the image's package list: the package's Depends, and what the feeder links -----------
-# Depends is "a (>= 1), b | c, ...": the first alternative of each, without versions.
-mapfile -t depends < <(dpkg-deb -f "$deb" Depends | tr ',' '\n' |
-  sed -E 's/\|.*//; s/\(.*\)//; s/:any//; s/[[:space:]]//g' | grep -v '^$')
+mapfile -t depends < <(boot_depends "$deb")
 feeder=$build_dir/tests/vm/feeder/accelcal_vm_feeder
 [[ -x $feeder ]] || fail "$feeder not built (cmake --build $build_dir --target accelcal_vm_feeder)"
 feeder_libs=()
@@ -97,35 +89,9 @@ log "image ready in $t_image s: $rootfs"
 gpio_sim_ko=$("$source_dir/tests/vm/build-gpio-sim.sh" "$kver" "$cache") || fail "building gpio-sim failed"
 
 # --- the initramfs: busybox, init.sh, the modules to reach the root and the shares ---------
-key=$( { cat "$here/init.sh" "$0"; echo "$kver"; } | sha256sum | cut -c1-12)
+key=$( { cat "$here/init.sh" "$here/boot-lib.sh"; echo "$kver"; } | sha256sum | cut -c1-12)
 initramfs=$cache/boot-initramfs/$kver-$key.cpio.gz
-if [[ ! -f $initramfs ]]; then
-  work=$(mktemp -d "${TMPDIR:-/tmp}/accelcal-boot-initramfs.XXXXXX")
-  mkdir -p "$work"/{bin,dev,proc,sys,lib/modules}
-  cp "$busybox" "$work/bin/busybox"
-  cp "$here/init.sh" "$work/init"
-  chmod +x "$work/init"
-  # In load order, dependencies first (modprobe --show-depends); built-in ones are skipped.
-  for m in virtio_pci virtio_blk ext4 9pnet_virtio 9p; do
-    modprobe -S "$kver" --show-depends "$m" || fail "module $m not found for kernel $kver"
-  done | awk '$1 == "insmod" { print $2 }' | awk '!seen[$0]++' > "$work/paths"
-  while read -r path; do
-    m=$(basename "$path"); m=${m%%.ko*}
-    case $path in
-      *.ko) cp "$path" "$work/lib/modules/$m.ko" ;;
-      *.ko.xz) xz -dc "$path" > "$work/lib/modules/$m.ko" ;;
-      *.ko.zst) zstd -dcq "$path" > "$work/lib/modules/$m.ko" ;;
-      *.ko.gz) gzip -dc "$path" > "$work/lib/modules/$m.ko" ;;
-      *) fail "module $path: unknown format" ;;
-    esac
-    echo "$m" >> "$work/modules.list"
-  done < "$work/paths"
-  rm "$work/paths"
-  mkdir -p "$(dirname "$initramfs")"
-  (cd "$work" && find . -print0 | cpio --null -o -H newc --quiet | gzip -1) > "$initramfs.tmp"
-  mv "$initramfs.tmp" "$initramfs"
-  rm -rf "$work"
-fi
+boot_initramfs "$initramfs" "$kver" "$busybox"
 
 # --- the test share: scenario, feeder, gpio-sim, the guide as the user reads it ------------
 cp "$here"/guest/* "$results/guest/"
@@ -141,13 +107,8 @@ disk=$results/disk.img
 cp --sparse=always "$rootfs" "$disk"
 
 boot() {  # boot N: boots the disk with phase N of the scenario; its status in results/
-  local n=$1
-  local console=$results/console-$n.log t_boot=$SECONDS left=$((deadline - SECONDS))
-  ((left > 30)) || fail "no time left for boot $n (--timeout $timeout_s)"
-  echo "$n" > "$results/phase"
-  log "boot $n: $kernel under QEMU (TCG, -smp ${ACCELCAL_VM_SMP:-2}, ${ACCELCAL_VM_MEMORY:-1536} MiB)"
-  set +e
-  timeout --foreground -k 10 "$left" nice -n 10 qemu-system-x86_64 \
+  log "boot $1: $kernel under QEMU (TCG, -smp ${ACCELCAL_VM_SMP:-2}, ${ACCELCAL_VM_MEMORY:-1536} MiB)"
+  boot_disk "$1" "$results" "$deadline" "boot$1" qemu-system-x86_64 \
     -machine q35,accel=tcg -cpu max -smp "${ACCELCAL_VM_SMP:-2}" -m "${ACCELCAL_VM_MEMORY:-1536}" \
     -nodefaults -no-reboot -display none -monitor none \
     -chardev stdio,id=console,signal=off -serial chardev:console \
@@ -155,18 +116,7 @@ boot() {  # boot N: boots the disk with phase N of the scenario; its status in r
     -append "console=ttyS0 loglevel=4 panic=-1 rdinit=/init systemd.show_status=error" \
     -drive "file=$disk,format=raw,if=virtio,cache=unsafe" \
     -virtfs "local,path=$results,mount_tag=accelcal,security_model=none,multidevs=remap" \
-    -virtfs "local,path=/lib/modules/$kver,mount_tag=modules,security_model=none,readonly=on,multidevs=remap" \
-    < /dev/null 2>&1 | tee "$console" | sed -u "s/^/[boot$n] /" >&2
-  local qemu_status=${PIPESTATUS[0]}
-  set -e
-  echo "boot $n: QEMU ran $((SECONDS - t_boot)) s" >> "$results/results/timings"
-  log "boot $n: QEMU exited with $qemu_status after $((SECONDS - t_boot)) s"
-  ((qemu_status == 124 || qemu_status == 137)) && fail "boot $n timed out (console: $console)"
-  local status_file=$results/results/phase$n.status
-  [[ -f $status_file ]] || fail "boot $n wrote no status: the guest did not reach the scenario (console: $console)"
-  local status
-  status=$(cat "$status_file")
-  [[ $status == 0 ]] || fail "boot $n: the scenario failed with status $status (log: $results/results/phase$n.log)"
+    -virtfs "local,path=/lib/modules/$kver,mount_tag=modules,security_model=none,readonly=on,multidevs=remap"
 }
 
 boot 1
