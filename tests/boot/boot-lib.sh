@@ -59,19 +59,30 @@ boot_initramfs() {
   rm -rf "$work"
 }
 
-# boot_disk N RESULTS DEADLINE LABEL QEMU_COMMAND...: boots the disk with phase N of the
-# scenario (the share's `phase`), the console in RESULTS/console-N.log and on stderr prefixed
-# with [LABEL], within DEADLINE (a $SECONDS value); fails unless the guest's runner wrote
-# status 0 for that phase.
+# boot_disk N LABEL QEMU CONSOLE MODULES MACHINE_ARG...: boots $disk ($kernel, $initramfs) with
+# phase N of the scenario (the share $results' `phase`) under the QEMU system emulator QEMU
+# (TCG; MACHINE_ARG... its -machine and -cpu), the kernel's console on CONSOLE (ttyS0,
+# ttyAMA0), MODULES the kernel's modules directory (9p, read-only), within $deadline (a
+# $SECONDS value). The console goes to $results/console-N.log and, prefixed with [LABEL], to
+# stderr. Fails unless the guest's runner wrote status 0 for that phase.
 boot_disk() {
-  local n=$1 results=$2 deadline=$3 label=$4
-  shift 4
+  local n=$1 label=$2 qemu=$3 console_dev=$4 modules=$5
+  shift 5
   local console=$results/console-$n.log t_boot=$SECONDS left=$((deadline - SECONDS)) qemu_status
   ((left > 30)) || fail "no time left for boot $n"
   echo "$n" > "$results/phase"
+  log "boot $n: $(basename "$kernel") under $qemu $* (-smp ${ACCELCAL_VM_SMP:-2}, ${ACCELCAL_VM_MEMORY:-1536} MiB)"
   set +e
-  timeout --foreground -k 10 "$left" nice -n 10 "$@" < /dev/null 2>&1 | tee "$console" |
-    sed -u "s/^/[$label] /" >&2
+  timeout --foreground -k 10 "$left" nice -n 10 "$qemu" "$@" \
+    -smp "${ACCELCAL_VM_SMP:-2}" -m "${ACCELCAL_VM_MEMORY:-1536}" \
+    -nodefaults -no-reboot -display none -monitor none \
+    -chardev stdio,id=console,signal=off -serial chardev:console \
+    -kernel "$kernel" -initrd "$initramfs" \
+    -append "console=$console_dev loglevel=4 panic=-1 rdinit=/init systemd.show_status=error" \
+    -drive "file=$disk,format=raw,if=virtio,cache=unsafe" \
+    -virtfs "local,path=$results,mount_tag=accelcal,security_model=none,multidevs=remap" \
+    -virtfs "local,path=$modules,mount_tag=modules,security_model=none,readonly=on,multidevs=remap" \
+    < /dev/null 2>&1 | tee "$console" | sed -u "s/^/[$label] /" >&2
   qemu_status=${PIPESTATUS[0]}
   set -e
   echo "boot $n: QEMU ran $((SECONDS - t_boot)) s" >> "$results/results/timings"

@@ -107,16 +107,7 @@ disk=$results/disk.img
 cp --sparse=always "$rootfs" "$disk"
 
 boot() {  # boot N: boots the disk with phase N of the scenario; its status in results/
-  log "boot $1: $kernel under QEMU (TCG, -smp ${ACCELCAL_VM_SMP:-2}, ${ACCELCAL_VM_MEMORY:-1536} MiB)"
-  boot_disk "$1" "$results" "$deadline" "boot$1" qemu-system-x86_64 \
-    -machine q35,accel=tcg -cpu max -smp "${ACCELCAL_VM_SMP:-2}" -m "${ACCELCAL_VM_MEMORY:-1536}" \
-    -nodefaults -no-reboot -display none -monitor none \
-    -chardev stdio,id=console,signal=off -serial chardev:console \
-    -kernel "$kernel" -initrd "$initramfs" \
-    -append "console=ttyS0 loglevel=4 panic=-1 rdinit=/init systemd.show_status=error" \
-    -drive "file=$disk,format=raw,if=virtio,cache=unsafe" \
-    -virtfs "local,path=$results,mount_tag=accelcal,security_model=none,multidevs=remap" \
-    -virtfs "local,path=/lib/modules/$kver,mount_tag=modules,security_model=none,readonly=on,multidevs=remap"
+  boot_disk "$1" "boot$1" qemu-system-x86_64 ttyS0 "/lib/modules/$kver" -machine q35,accel=tcg -cpu max
 }
 
 boot 1

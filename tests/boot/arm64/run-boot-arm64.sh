@@ -100,22 +100,14 @@ mkdir -p "$results"/{debs,guest,results}
 cp "$deb" "$results/debs/"
 boot_upgrade_package "$deb" "$results/debs"
 printf 'VERSION=%q\nUPGRADE_VERSION=%q\n' "$boot_version" "$boot_upgrade_version" > "$results/packages.env"
-cp "$source_dir/tests/boot/guest/run-phase.sh" "$results/guest/"
+cp "$source_dir/tests/boot/guest/run-phase.sh" "$source_dir/tests/boot/guest/guest-lib.sh" \
+  "$results/guest/"
 cp "$here/scenario.sh" "$results/guest/scenario.sh"
 disk=$results/disk.img
 cp --sparse=always "$rootfs" "$disk"
 
-boot() {
-  log "boot $1: $kver under qemu-system-aarch64 (virt, TCG, -smp ${ACCELCAL_VM_SMP:-2})"
-  boot_disk "$1" "$results" "$deadline" "arm64 boot$1" qemu-system-aarch64 \
-    -machine virt -cpu max -smp "${ACCELCAL_VM_SMP:-2}" -m "${ACCELCAL_VM_MEMORY:-1536}" \
-    -nodefaults -no-reboot -display none -monitor none \
-    -chardev stdio,id=console,signal=off -serial chardev:console \
-    -kernel "$kernel" -initrd "$initramfs" \
-    -append "console=ttyAMA0 loglevel=4 panic=-1 rdinit=/init systemd.show_status=error" \
-    -drive "file=$disk,format=raw,if=virtio,cache=unsafe" \
-    -virtfs "local,path=$results,mount_tag=accelcal,security_model=none,multidevs=remap" \
-    -virtfs "local,path=$modules,mount_tag=modules,security_model=none,readonly=on,multidevs=remap"
+boot() {  # boot N: boots the disk with phase N of the scenario; its status in results/
+  boot_disk "$1" "arm64 boot$1" qemu-system-aarch64 ttyAMA0 "$modules" -machine virt -cpu max
 }
 boot 1
 boot 2

@@ -21,22 +21,9 @@ unit=accelcald.service
 export LANG=C.UTF-8 SYSTEMD_PAGER="" SYSTEMD_COLORS=0
 
 step() { echo "=== arm64: $* ($(cut -d' ' -f1 /proc/uptime) s)"; }
-fail() {
-  echo "SCENARIO FAIL (arm64): $*" >&2
-  systemctl status --no-pager -l "$unit" >&2 || true
-  journalctl -b -u "$unit" --no-pager -n 40 >&2 || true
-  exit 1
-}
-prop() { systemctl show -p "$2" --value "$1"; }
-wait_for() {  # SECONDS WHAT COMMAND...
-  local secs=$1 what=$2 n=0
-  shift 2
-  until "$@" >/dev/null 2>&1; do
-    n=$((n + 1))
-    ((n <= secs * 2)) || fail "timed out ($secs s) waiting for $what"
-    sleep 0.5
-  done
-}
+label="arm64 boot $phase"
+# shellcheck disable=SC1091
+. "$share/guest/guest-lib.sh"
 active_running() { [[ $(prop $unit ActiveState) == active && $(prop $unit SubState) == running ]]; }
 timing() { echo "$1: $2 s" >> "$res/timings"; }
 # A line of accelcald's journal in this boot (ERE), waited for up to 30 s: the daemon logs

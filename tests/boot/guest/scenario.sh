@@ -21,27 +21,14 @@ unit=accelcald.service
 export LANG=C.UTF-8 SYSTEMD_PAGER="" SYSTEMD_COLORS=0
 
 step() { echo "=== boot $part: $*"; }
-fail() {
-  echo "SCENARIO FAIL (boot $part): $*" >&2
-  systemctl status --no-pager -l "$unit" >&2 || true
-  journalctl -b -u "$unit" --no-pager -n 40 >&2 || true
-  exit 1
-}
-prop() { systemctl show -p "$2" --value "$1"; }
+label="boot $part"
+# shellcheck disable=SC1091
+. "$share/guest/guest-lib.sh"
 expect_prop() {  # UNIT PROPERTY VALUE
   local v
   v=$(prop "$1" "$2")
   [[ $v == "$3" ]] || fail "$1: $2=$v, expected $3"
   echo "  $1: $2=$v"
-}
-wait_for() {  # SECONDS WHAT COMMAND...
-  local secs=$1 what=$2 n=0
-  shift 2
-  until "$@" >/dev/null 2>&1; do
-    n=$((n + 1))
-    ((n <= secs * 2)) || fail "timed out ($secs s) waiting for $what"
-    sleep 0.5
-  done
 }
 # The daemon up under systemd: active/running (Type=notify: after READY=1) with this status.
 running_with() {
