@@ -171,6 +171,8 @@ a = [sum(m[r][c] * (p[c] - b[c]) for c in range(3)) for r in range(3)]
 print(f"  lying level: x {a[0] / g * 1000:+.2f} mg, y {a[1] / g * 1000:+.2f} mg "
       f"(uncorrected {p[0] * 1000:+.1f}, {p[1] * 1000:+.1f} mg)")
 PY
+  echo "   and what the calibration itself predicts for it (accelctl show):"
+  "$accelctl" --socket "$sock" show | grep '^at rest:' | sed 's/^/  /'
   stop_daemon
   exit 0
 fi
