@@ -16,6 +16,7 @@
 #include "io/calibration_json.hpp"
 #include "io/calibration_store.hpp"
 #include "sim/sensor_model.hpp"
+#include "true_up.hpp"
 
 namespace accelcal::test {
 namespace {
@@ -101,16 +102,6 @@ TEST(DaemonCalibration, WholeSessionByCommandsFindsTheTrueError) {
   EXPECT_TRUE(stored.matrix.isApprox(solved.matrix, 1e-12));
   const auto sample = wait_for<protocol::Sample>(c, 5s, [](const auto& s) { return s.calibrated; });
   ASSERT_TRUE(sample);
-}
-
-// The true up direction of a hold whose raw mean points along `raw_dir` (unit, nominal g): the
-// point s * raw_dir that the truth corrects to |a| = g (the quadratic in s of |M (s d - b)| = g).
-Eigen::Vector3d true_up(const Calibration& truth, const Eigen::Vector3d& raw_dir) {
-  const Eigen::Vector3d u = truth.matrix * raw_dir, v = truth.matrix * truth.bias;
-  const double g = truth.gravity_mps2, uv = u.dot(v);
-  const double s =
-      (uv + std::sqrt(uv * uv - u.squaredNorm() * (v.squaredNorm() - g * g))) / u.squaredNorm();
-  return (s * u - v).normalized();
 }
 
 Eigen::Vector3d to_vector(const protocol::Vector3& v) {

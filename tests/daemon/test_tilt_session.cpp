@@ -25,6 +25,7 @@
 #include "io/calibration_file.hpp"
 #include "io/calibration_json.hpp"
 #include "sim/sensor_model.hpp"
+#include "true_up.hpp"
 
 namespace accelcal::test {
 namespace {
@@ -65,16 +66,6 @@ struct TiltRun {
   bool progress_had_both = false;  // a "solution" event carried both predicted figures
   std::string shown;               // what `accelctl show` printed of the stored calibration
 };
-
-// The true up direction of a hold whose raw mean points along `raw_dir` (unit, nominal g): the
-// point s * raw_dir that the truth corrects to |a| = g.
-Eigen::Vector3d true_up(const Calibration& truth, const Eigen::Vector3d& raw_dir) {
-  const Eigen::Vector3d u = truth.matrix * raw_dir, v = truth.matrix * truth.bias;
-  const double g = truth.gravity_mps2, uv = u.dot(v);
-  const double s =
-      (uv + std::sqrt(uv * uv - u.squaredNorm() * (v.squaredNorm() - g * g))) / u.squaredNorm();
-  return (s * u - v).normalized();
-}
 
 TiltRun run_tilt_session(std::uint64_t seed) {
   TiltRun run;
