@@ -51,6 +51,15 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// Covariance (g^2) of the corrected reading's error when the specific force points along `up`.
+Eigen::Matrix3d error_covariance(const StoredUncertainty& s, const Eigen::Vector3d& up) {
+  const Eigen::Matrix<double, 3, kNumParams> a = correction_jacobian(s.theta, up.normalized());
+  Eigen::MatrixXd af(3, static_cast<Eigen::Index>(s.free.size()));
+  for (std::size_t i = 0; i < s.free.size(); ++i)
+    af.col(static_cast<Eigen::Index>(i)) = a.col(s.free[i]);
+  return af * s.covariance * af.transpose();
+}
+
 }  // namespace
 
 std::optional<StoredUncertainty> stored_uncertainty(const Calibration& cal) {
@@ -74,19 +83,6 @@ std::optional<StoredUncertainty> stored_uncertainty(const Calibration& cal) {
   }
   return s;
 }
-
-namespace {
-
-// Covariance (g^2) of the corrected reading's error when the specific force points along `up`.
-Eigen::Matrix3d error_covariance(const StoredUncertainty& s, const Eigen::Vector3d& up) {
-  const Eigen::Matrix<double, 3, kNumParams> a = correction_jacobian(s.theta, up.normalized());
-  Eigen::MatrixXd af(3, static_cast<Eigen::Index>(s.free.size()));
-  for (std::size_t i = 0; i < s.free.size(); ++i)
-    af.col(static_cast<Eigen::Index>(i)) = a.col(s.free[i]);
-  return af * s.covariance * af.transpose();
-}
-
-}  // namespace
 
 double predicted_error_mg(const StoredUncertainty& s, const Eigen::Vector3d& up) {
   return 1000.0 * std::sqrt(std::max(error_covariance(s, up).trace(), 0.0));

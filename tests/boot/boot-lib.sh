@@ -11,7 +11,6 @@ boot_upgrade_package() {
   boot_arch=$(dpkg-deb -f "$deb" Architecture)
   boot_upgrade_version="$boot_version+boottest1"
   repack=$(mktemp -d "${TMPDIR:-/tmp}/accelcal-boot-repack.XXXXXX")
-  rm -rf "$repack"
   dpkg-deb -R "$deb" "$repack"
   sed -i "s/^Version: .*/Version: $boot_upgrade_version/" "$repack/DEBIAN/control"
   dpkg-deb -Zxz -z1 -b "$repack" "$dir/accelcal_${boot_upgrade_version}_$boot_arch.deb" >/dev/null

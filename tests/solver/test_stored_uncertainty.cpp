@@ -124,9 +124,9 @@ TEST(StoredUncertainty, ATiltLimitedCarriersNextBestIsReachableAsTheSolversWas) 
 TEST(StoredUncertainty, ATiltLimitedCarriersTiltErrorAtRestIsPredicted) {
   std::mt19937_64 rng(5);
   const Eigen::Vector3d rest = Eigen::Vector3d::UnitZ();
+  constexpr int kTrials = 200;
   double achieved_sq = 0.0, predicted_sq = 0.0;
-  int trials = 0;
-  for (int trial = 0; trial < 200; ++trial) {
+  for (int trial = 0; trial < kTrials; ++trial) {
     const test::Truth truth = test::random_mpu6050(rng);
     std::vector<Orientation> holds;
     holds.push_back(test::make_hold(truth, rest, {}, rng));
@@ -155,10 +155,9 @@ TEST(StoredUncertainty, ATiltLimitedCarriersTiltErrorAtRestIsPredicted) {
         cal.matrix * (truth.reading(rest) - cal.bias) / cal.gravity_mps2 - rest;
     achieved_sq += 1e6 * a.head<2>().squaredNorm();
     predicted_sq += tilt_mg * tilt_mg;
-    ++trials;
   }
-  const double achieved = std::sqrt(achieved_sq / trials);
-  const double predicted = std::sqrt(predicted_sq / trials);
+  const double achieved = std::sqrt(achieved_sq / kTrials);
+  const double predicted = std::sqrt(predicted_sq / kTrials);
   EXPECT_LE(achieved, predicted) << "achieved " << achieved << " mg, predicted " << predicted;
   EXPECT_GE(achieved, predicted / 2.0) << "achieved " << achieved << " mg, predicted " << predicted;
 }

@@ -38,15 +38,16 @@ vm_kernel() {
   kernel=/boot/vmlinuz-$kver
 }
 
-# vm_qemu_or_skip PREFIX WHAT: exits 77 (ctest's skip), loudly, when qemu-system-x86_64 cannot
-# start on this machine at all; the only reason a QEMU test skips instead of failing.
+# vm_qemu_or_skip PREFIX WHAT [QEMU]: exits 77 (ctest's skip), loudly, when QEMU (default
+# qemu-system-x86_64) cannot start on this machine at all; the only reason a QEMU test skips
+# instead of failing.
 vm_qemu_or_skip() {
-  local prefix=$1 what=$2 probe
-  if ! probe=$(echo quit | timeout 60 qemu-system-x86_64 -machine none -nodefaults -display none \
+  local prefix=$1 what=$2 qemu=${3:-qemu-system-x86_64} probe
+  if ! probe=$(echo quit | timeout 60 "$qemu" -machine none -nodefaults -display none \
     -monitor stdio 2>&1); then
     cat >&2 <<MSG
 $prefix: ############################################################################
-$prefix: SKIPPED: qemu-system-x86_64 cannot start on this machine, so $what
+$prefix: SKIPPED: $qemu cannot start on this machine, so $what
 $prefix: did NOT run. QEMU said:
 $(echo "$probe" | sed "s/^/$prefix:   /")
 $prefix: ############################################################################

@@ -4,7 +4,7 @@
 # qemu-system-aarch64 (TCG) of a Debian 12 arm64 image; a cold run first builds that image
 # with mmdebstrap through qemu-user (cached in ${ACCELCAL_VM_CACHE:-~/.cache/accelcal}/boot/).
 # Exit 77 of the runner (no qemu-system-aarch64 that starts) is a skip, said so; any other
-# failure fails the stage.
+# failure, a missing package among them, fails the stage.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/../.." && pwd)
 started=$SECONDS

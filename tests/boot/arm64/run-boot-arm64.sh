@@ -8,7 +8,8 @@
 #
 # Usage: run-boot-arm64.sh [--deb FILE] [--timeout SECONDS]
 #   --deb FILE  the arm64 package (default: build-arm64/packages/accelcal_*_arm64.deb)
-# Exit status: 0 pass, 1 fail, 77 when qemu-system-aarch64 cannot start or there is no package.
+# Exit status: 0 pass, 1 fail (also: no package), 77 (a skip) ONLY when qemu-system-aarch64
+# cannot start at all.
 # Environment: ACCELCAL_VM_CACHE (default ~/.cache/accelcal) keeps the image, the kernel and the
 # initramfs; ACCELCAL_VM_MEMORY (MiB, default 1536), ACCELCAL_VM_SMP (default 2).
 set -euo pipefail
@@ -25,6 +26,7 @@ done
 fail() { echo "run-boot-arm64: FAIL: $*" >&2; exit 1; }
 log() { echo "run-boot-arm64: $*" >&2; }
 source "$here/../boot-lib.sh"
+source "$source_dir/tests/vm/host-lib.sh"
 t_start=$SECONDS
 deadline=$((SECONDS + timeout_s))
 [[ $(id -u) -eq 0 ]] || fail "runs as root (mmdebstrap --mode=root, binfmt_misc)"
@@ -33,10 +35,8 @@ if [[ -z $deb ]]; then
   shopt -s nullglob
   debs=("$source_dir"/build-arm64/packages/accelcal_*_arm64.deb)
   shopt -u nullglob
-  if ((${#debs[@]} != 1)); then
-    log "SKIPPED: no arm64 package (run tools/ci/cross-arm64.sh --package first, or pass --deb)"
-    exit 77
-  fi
+  ((${#debs[@]} == 1)) ||
+    fail "no single build-arm64/packages/accelcal_*_arm64.deb: run tools/ci/cross-arm64.sh --package first, or pass --deb"
   deb=${debs[0]}
 fi
 [[ $(dpkg-deb -f "$deb" Architecture) == arm64 ]] || fail "$deb is not an arm64 package"
@@ -49,11 +49,7 @@ if ((${#need[@]})); then
   DEBIAN_FRONTEND=noninteractive apt-get -o DPkg::Lock::Timeout=600 install -y -qq \
     --no-install-recommends "${need[@]}" >&2 || fail "apt-get install ${need[*]} failed"
 fi
-if ! probe=$(echo quit | timeout 60 qemu-system-aarch64 -machine virt -nodefaults -display none \
-  -monitor stdio 2>&1); then
-  log "SKIPPED: qemu-system-aarch64 cannot start here: $probe"
-  exit 77
-fi
+vm_qemu_or_skip run-boot-arm64 "the arm64 boot test" qemu-system-aarch64
 if ! dpkg --print-foreign-architectures | grep -qx arm64; then
   dpkg --add-architecture arm64
   apt-get -o DPkg::Lock::Timeout=600 update -qq >&2 || fail "apt-get update failed"
