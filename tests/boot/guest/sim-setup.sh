@@ -9,6 +9,10 @@ share=/mnt/accelcal-boot
 out=/run/accelcal-test
 mkdir -p "$out"
 modprobe i2c-dev
+# The q35 SMBus first (udev's coldplug loads it too, at a time of its own): so the stub is the
+# next bus at every boot, the number boot 1 wrote into the configuration (a boot 2 where the stub
+# came first got i2c-0, and the daemon, configured for i2c-1, found no chip there).
+modprobe i2c_i801 2>/dev/null || true
 modprobe i2c-stub chip_addr=0x68
 bus=""
 for a in /sys/bus/i2c/devices/i2c-*; do
