@@ -252,6 +252,7 @@ void read_calibration(const Config& c, const toml::table* t, CalibrationConfig& 
     r.fail(*t->get("reachable_tilt_deg"), "reachable_tilt_deg",
            fmt::format("must be 0 (every direction) or between 0 and 90 degrees, got {}",
                        s.reachable_tilt_deg));
+  r.read_range("reachable_hold_s", s.reachable_hold_s, 0.1, 600.0);
   r.read_range("level_still_s", s.level_still_s, 0.5, 60.0);
   r.read_range("level_timeout_s", s.level_timeout_s, 1.0, 3600.0);
   r.finish();
@@ -447,6 +448,10 @@ Config parse_config(std::string_view text, const std::string& source,
                 "[sim] time_scale applies only to [sensor] kind = \"sim\"");
   }
   return config;
+}
+
+double asked_hold_s(const CalibrationConfig& c) {
+  return c.reachable_tilt_deg > 0.0 ? std::max(c.still_s, c.reachable_hold_s) : c.still_s;
 }
 
 }  // namespace accelcal::daemon

@@ -104,11 +104,19 @@ struct CalibrationConfig {
   // apply to the predicted error over them, and the session ends when more would not help.
   // 0: every direction is reachable.
   double reachable_tilt_deg = 0.0;
+  // On such a carrier, how long each pose should be held (what the hold progress counts to): a
+  // pose tilted by t sees the horizontal offsets through sin(t) only, so its information per
+  // second is sin^2(t) of a face's (1/15 at 15 degrees), and longer holds make up for it.
+  double reachable_hold_s = 10.0;
   // `accelctl level`: the still time the level (or heading) pose needs, and how long to wait
   // for it before refusing (the carrier is moving).
   double level_still_s = 5.0;
   double level_timeout_s = 30.0;
 };
+
+// The still time a session asks of each hold (hold_progress counts to it): `still_s`, or on a
+// tilt-limited carrier `reachable_hold_s` when longer. A shorter hold still counts.
+double asked_hold_s(const CalibrationConfig& c);
 
 // [health]: the in-service check outside sessions (docs/detector.md#in-service-health); the
 // meaning of each figure is calib::HealthOptions'.

@@ -73,7 +73,7 @@ Daemon::Daemon(Config config, DaemonOptions options)
     if (level_capture_)
       end_level_capture("a calibration started");
     if (sensor_ && sensor_->simulated())
-      sensor_->simulated()->session_started();
+      sensor_->simulated()->session_started(asked_hold_s(config_.calibration));
   };
   hooks.ended = [this] {
     health_.restart_window();  // the session's stream is no in-service evidence

@@ -30,14 +30,17 @@ double gated_predicted_mg(const Calibration& cal) {
   return cal.predicted_rms_error_reachable_mg(std::numeric_limits<double>::quiet_NaN());
 }
 
-// "0.42 mg" or, tilt-limited, "0.42 mg over the directions within 15 deg of rest (9.1 mg over
-// all)".
+// "0.42 mg" or, tilt-limited, "0.42 mg over the directions within 15 deg of rest (90 % below
+// 0.70 mg; 9.1 mg over all)".
 std::string describe_predicted(const Calibration& cal) {
   if (!cal.reachable)
     return fmt::format("{:.2f} mg", cal.quality.predicted_rms_error_mg);
-  return fmt::format("{:.2f} mg over the directions within {:g} deg of rest ({:.2f} mg over all)",
-                     cal.reachable->predicted_rms_error_mg, cal.reachable->tilt_deg,
-                     cal.quality.predicted_rms_error_mg);
+  const double bound = cal.reachable->predicted_bound_mg;
+  return fmt::format(
+      "{:.2f} mg over the directions within {:g} deg of rest ({}{:.2f} mg over all)",
+      cal.reachable->predicted_rms_error_mg, cal.reachable->tilt_deg,
+      std::isfinite(bound) ? fmt::format("90 % below {:.2f} mg; ", bound) : std::string(),
+      cal.quality.predicted_rms_error_mg);
 }
 
 }  // namespace
@@ -156,7 +159,13 @@ ControlOutcome Session::start(std::string_view /*source*/) {
   set_state(SessionState::kCalibrating);
   if (hooks_.started)
     hooks_.started();
-  publish(progress_base("started"));
+  protocol::CalProgress started = progress_base("started");
+  if (config_.reachable_tilt_deg > 0.0 && asked_hold_s(config_) > config_.still_s)
+    started.message = fmt::format(
+        "a carrier that tilts at most {:g} deg: hold each pose still for {:g} s (small tilts see "
+        "the level offsets weakly)",
+        config_.reachable_tilt_deg, asked_hold_s(config_));
+  publish(started);
   return {true, "calibration started: hold the sensor still in one orientation after another"};
 }
 
@@ -179,15 +188,18 @@ void Session::push(const Sample& sample, const GyroReading* gyro) {
     return;
   }
   // Hold progress, at most every kHoldReportInterval_s, and once when the sensor moves again.
+  // Progress against the hold asked for (longer on a tilt-limited carrier), not the detector's
+  // minimum: a hold counts from still_s, but the operator is asked to hold on.
   const calib::HoldProgress hold = detector_->progress();
   if (hold.still != was_still_) {
     was_still_ = hold.still;
     update_indicator();
   }
   const bool due = sample.t_s - last_hold_report_t_s_ >= kHoldReportInterval_s;
-  if (due && (hold.still || last_hold_fraction_ > 0.0) && hold.fraction != last_hold_fraction_) {
+  const double fraction = hold.still ? std::min(1.0, hold.kept_s / asked_hold_s(config_)) : 0.0;
+  if (due && (hold.still || last_hold_fraction_ > 0.0) && fraction != last_hold_fraction_) {
     last_hold_report_t_s_ = sample.t_s;
-    last_hold_fraction_ = hold.still ? hold.fraction : 0.0;
+    last_hold_fraction_ = fraction;
     protocol::CalProgress p = progress_base("hold");
     p.hold_progress = last_hold_fraction_;
     publish(p);

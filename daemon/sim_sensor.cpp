@@ -155,7 +155,7 @@ sim::OperatorScript SimulatedSensor::script_for_session() const {
   sim::OperatorScript script;
   script.motion = motion_for(config_);
   script.seed = config_.seed + sessions_;
-  const double hold = config_.hold_s, turn = config_.turn_s;
+  const double hold = hold_s(), turn = config_.turn_s;
   if (config_.operator_mode == "faces") {
     script.poses = sim::six_face_poses(hold, turn);
   } else if (config_.operator_mode == "random") {
@@ -193,8 +193,14 @@ void SimulatedSensor::start_operator(sim::OperatorScript script) {
                                           .gyro = gyro_model()}));
 }
 
-void SimulatedSensor::session_started() {
+double SimulatedSensor::hold_s() const {
+  return config_.operator_mode == "guided" ? std::max(config_.hold_s, asked_hold_s_)
+                                           : config_.hold_s;
+}
+
+void SimulatedSensor::session_started(double asked_hold_s) {
   ++sessions_;
+  asked_hold_s_ = asked_hold_s;
   if (config_.operator_mode == "still")
     return;  // keeps lying where it is
   start_operator(script_for_session());
@@ -262,11 +268,11 @@ void SimulatedSensor::tick() {
     const double t = static_cast<double>(chip_now) * 1e-9 - op_t0_s_;
     const double held = t - last.start_t_s;
     if (std::isinf(last.end_t_s) && guided_active_ && requested_ < config_.poses &&
-        held > 3.0 * config_.hold_s + 2.0) {
+        held > 3.0 * hold_s() + 2.0) {
       // The bounded wait: no guidance came for the pose just held (a solve that failed, or
       // none at all): rather than wait forever, the operator tries a direction of its own.
       request_own_direction(t, "no guidance came");
-    } else if (std::isinf(last.end_t_s) && !put_down_ && held > config_.hold_s + 1.0 &&
+    } else if (std::isinf(last.end_t_s) && !put_down_ && held > hold_s() + 1.0 &&
                (!guided_active_ || requested_ >= config_.poses)) {
       // The script is done: the operator puts the sensor down flat, which ends the last hold
       // (a hold counts once the sensor moves on).

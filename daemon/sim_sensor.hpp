@@ -36,8 +36,10 @@ class SimulatedSensor {
   std::int64_t now_ns() const;                            // chip time
   std::int64_t to_monotonic(std::int64_t chip_ns) const;  // for time stamps and timers
 
-  // A calibration session starts: the operator begins the configured script now.
-  void session_started();
+  // A calibration session starts: the operator begins the configured script now. The guided
+  // operator holds each pose at least `asked_hold_s` (it follows the hold progress, as a person
+  // would), the others `[sim] hold_s`.
+  void session_started(double asked_hold_s);
   void session_ended();
   // The daemon's next-best guidance after `orientations` distinct ones ("guided" follows it).
   void guidance(const Eigen::Vector3d& up_sensor, std::size_t orientations);
@@ -55,6 +57,7 @@ class SimulatedSensor {
   // guidance comes; `t` is operator time.
   void request_own_direction(double t, const char* why);
   sim::OperatorScript script_for_session() const;
+  double hold_s() const;  // of this session's poses
 
   SimConfig config_;
   Calibration truth_;
@@ -72,7 +75,8 @@ class SimulatedSensor {
   double op_t0_s_ = 0.0;  // chip time (s) at which the current operator's t = 0
   bool guided_active_ = false;
   bool session_active_ = false;
-  bool put_down_ = false;  // the operator laid the sensor down after its script
+  bool put_down_ = false;      // the operator laid the sensor down after its script
+  double asked_hold_s_ = 0.0;  // by the session (session_started)
   std::size_t next_fault_ = 0;
   bool fault_active_ = false;
 };

@@ -3,6 +3,7 @@
 add_library(accelcal_calib STATIC
   corrector.cpp
   ellipsoid_fit.cpp
+  error_bound.cpp
   error_metric.cpp
   gyro_calibration.cpp
   health_monitor.cpp

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "calib/ellipsoid_fit.hpp"
+#include "calib/error_bound.hpp"
 #include "calib/model_selection.hpp"
 #include "calib/quality_gate.hpp"
 #include "calib/solve_stages.hpp"
@@ -145,6 +146,7 @@ SolveResult solve(const std::vector<Orientation>& orientations, const SolverOpti
       r.tilt_deg = o.reachable_tilt_deg;
       r.up = up.normalized();
       r.predicted_rms_error_mg = 1000.0 * std::sqrt(std::max((q * cov.covariance).trace(), 0.0));
+      r.predicted_bound_mg = 1000.0 * error_bound_90(q, cov.covariance);
       cal.reachable = r;
     }
   }

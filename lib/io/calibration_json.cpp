@@ -167,6 +167,7 @@ ordered_json reachable_json(const ReachableDirections& r) {
   j["tilt_deg"] = r.tilt_deg;
   j["up"] = vector_json(r.up, "reachable.up");
   put_if_finite(j, "predicted_rms_error_mg", r.predicted_rms_error_mg);
+  put_if_finite(j, "predicted_bound_mg", r.predicted_bound_mg);
   return j;
 }
 
@@ -407,6 +408,11 @@ ReachableDirections read_reachable(const json& j, const Place& place) {
       optional_number(j, "predicted_rms_error_mg", place, std::numeric_limits<double>::infinity());
   if (r.predicted_rms_error_mg < 0.0)
     place.key("predicted_rms_error_mg").fail("cannot be negative");
+  // Absent in files written before it was (NaN: not stated).
+  r.predicted_bound_mg =
+      optional_number(j, "predicted_bound_mg", place, std::numeric_limits<double>::quiet_NaN());
+  if (r.predicted_bound_mg < 0.0)
+    place.key("predicted_bound_mg").fail("cannot be negative");
   return r;
 }
 

@@ -98,6 +98,8 @@ ordered_json summary(const ReportInputs& in) {
     ordered_json reachable{{"tilt_deg", cal.reachable->tilt_deg}, {"up", vec(cal.reachable->up)}};
     if (std::isfinite(cal.reachable->predicted_rms_error_mg))
       reachable["predicted_rms_error_mg"] = cal.reachable->predicted_rms_error_mg;
+    if (std::isfinite(cal.reachable->predicted_bound_mg))
+      reachable["predicted_bound_mg"] = cal.reachable->predicted_bound_mg;
     j["reachable"] = reachable;
   }
   return j;

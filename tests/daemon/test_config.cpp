@@ -66,7 +66,7 @@ TEST(LoadConfig, EveryKeyIsReadIntoItsField) {
            "still_s = 2\ntarget_error_mg = 0.5\nmax_orientations = 30\ntimeout_s = 90\n"
            "start_when_uncalibrated = false\nlatitude_deg = 45\nheight_m = 100\n"
            "state_directory = \"/tmp/state\"\nhistory = 9\nmax_residual_rms_mg = 15\n"
-           "max_predicted_error_mg = 5\nreachable_tilt_deg = 15\n"
+           "max_predicted_error_mg = 5\nreachable_tilt_deg = 15\nreachable_hold_s = 20\n"
            "[health]\nenabled = false\nwindow_s = 20\ndegraded_sigmas = 4\n"
            "recalibrate_sigmas = 8\nrecalibrate_windows = 5\nmax_predicted_error_mg = 7\n"
            "[socket]\npath = \"/tmp/a.sock\"\nmode = \"0600\"\ngroup = \"root\"\n"
@@ -118,6 +118,8 @@ TEST(LoadConfig, EveryKeyIsReadIntoItsField) {
   EXPECT_EQ(c.calibration.max_residual_rms_mg, 15.0);
   EXPECT_EQ(c.calibration.max_predicted_error_mg, 5.0);
   EXPECT_EQ(c.calibration.reachable_tilt_deg, 15.0);
+  EXPECT_EQ(c.calibration.reachable_hold_s, 20.0);
+  EXPECT_EQ(asked_hold_s(c.calibration), 20.0);
   EXPECT_NEAR(c.gravity(), 9.806, 0.002);  // WGS-84 at 45 degrees, 100 m
   EXPECT_FALSE(c.health.enabled);
   EXPECT_EQ(c.health.check.window_s, 20.0);
@@ -268,6 +270,13 @@ TEST(LoadConfig, ReachableTiltOutsideZeroToNinetyIsRefusedAtTheKey) {
     EXPECT_EQ(load_config(path.string()).calibration.reachable_tilt_deg, ok);
   }
   EXPECT_EQ(load_config("").calibration.reachable_tilt_deg, 0.0);
+  // The hold a tilted pose is asked for: 10 s by default, refused outside 0.1..600 s.
+  EXPECT_EQ(load_config("").calibration.reachable_hold_s, 10.0);
+  EXPECT_EQ(asked_hold_s(load_config("").calibration), 1.0);  // no limit: still_s
+  spit(path, "[calibration]\nreachable_tilt_deg = 15\nreachable_hold_s = 0\n");
+  EXPECT_TRUE(
+      contains(error_of(path.string()), path.string() + ":3:20: [calibration] reachable_hold_s"))
+      << error_of(path.string());
 }
 
 // A "recalibrate" threshold below the "degraded" one would make the stronger verdict the

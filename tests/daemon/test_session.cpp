@@ -272,6 +272,44 @@ TEST(Session, AWholeSessionStoresAResultCloseToTheTruth) {
 // predicted figures, the session ends once the solver says more reachable poses would not help,
 // and max_predicted_error_mg applies to the reachable figure (the one over all directions rests
 // on the priors for what small tilts cannot see).
+// On a tilt-limited carrier the session asks for longer holds ([calibration] reachable_hold_s):
+// the started event says how long, and hold progress counts to it, not to still_s. A shorter
+// hold still counts (the rig's operator holds 3 s; asked for 6, its progress stays near half).
+TEST(Session, ATiltLimitedSessionAsksForLongerHoldsAndStillCountsShorterOnes) {
+  const auto first_hold_peak = [](SessionRig& r) {
+    double peak = 0.0;
+    for (int i = 0; i < 20000 && r.session_->orientations() < 1; ++i)
+      r.push_one();
+    for (const auto& p : r.progress_)
+      if (p.event == "hold")
+        peak = std::max(peak, p.hold_progress);
+    return peak;
+  };
+  SessionRig plain;
+  ASSERT_TRUE(plain.session_->request(ControlAction::kStart, "test").accepted);
+  EXPECT_FALSE(plain.progress_.front().message.has_value());
+  EXPECT_EQ(first_hold_peak(plain), 1.0);  // still_s = 1 of a 3-second hold
+
+  SessionRig tilted;
+  CalibrationConfig config = tilted.config_;
+  config.reachable_tilt_deg = 15.0;
+  config.reachable_hold_s = 6.0;
+  tilted.session_->configure(config, 9.80665);
+  EXPECT_EQ(asked_hold_s(config), 6.0);
+  ASSERT_TRUE(tilted.session_->request(ControlAction::kStart, "test").accepted);
+  ASSERT_EQ(tilted.progress_.front().event, "started");
+  EXPECT_EQ(tilted.progress_.front().message.value_or(""),
+            "a carrier that tilts at most 15 deg: hold each pose still for 6 s (small tilts see "
+            "the level offsets weakly)");
+  const double peak = first_hold_peak(tilted);
+  EXPECT_EQ(tilted.session_->orientations(), 1u);
+  EXPECT_GT(peak, 0.3);
+  EXPECT_LT(peak, 0.55);
+  // Asked for less than still_s, a hold needs still_s.
+  config.reachable_hold_s = 0.5;
+  EXPECT_EQ(asked_hold_s(config), config.still_s);
+}
+
 TEST(Session, ATiltLimitedSessionEndsWhenMoreReachablePosesWouldNotHelp) {
   SessionRig r;
   CalibrationConfig config = r.config_;
@@ -301,20 +339,22 @@ TEST(Session, ATiltLimitedSessionEndsWhenMoreReachablePosesWouldNotHelp) {
     o.result->calibration.quality.predicted_rms_error_mg = 40.0;
     ASSERT_TRUE(o.result->calibration.reachable);
     o.result->calibration.reachable->predicted_rms_error_mg = 0.8;
+    o.result->calibration.reachable->predicted_bound_mg = 1.3;
   }));
   if (r.session_->state() == SessionState::kSolving) {
     ASSERT_TRUE(r.solver_.complete([](SolveOutcome& o) {
       o.result->accepted = true;
       o.result->calibration.quality.predicted_rms_error_mg = 40.0;
       o.result->calibration.reachable->predicted_rms_error_mg = 0.8;
+      o.result->calibration.reachable->predicted_bound_mg = 1.3;
     }));
   }
   ASSERT_EQ(r.session_->state(), SessionState::kStreaming);
   ASSERT_EQ(r.results_.size(), 1u);
   EXPECT_TRUE(r.results_[0].accepted) << r.results_[0].reason;
   EXPECT_EQ(r.results_[0].reason,
-            "stored; predicted error 0.80 mg over the directions within 15 deg of rest (40.00 mg "
-            "over all)");
+            "stored; predicted error 0.80 mg over the directions within 15 deg of rest (90 % below "
+            "1.30 mg; 40.00 mg over all)");
   // The "solving" event says why the session ended.
   const auto solving = std::find_if(r.progress_.begin(), r.progress_.end(),
                                     [](const auto& p) { return p.event == "solving"; });

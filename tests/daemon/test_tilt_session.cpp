@@ -5,7 +5,7 @@
 //
 // One seed by default. ACCELCAL_TILT_SEEDS=1-20 runs the measurement of docs/performance.md
 // (#tilt-limited-carriers) over those seeds, printing a line per seed, and checks the targets
-// over them (achieved <= predicted on at least 90 % of the seeds).
+// over them (achieved <= the predicted 90 % bound on at least 90 % of the seeds).
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -58,6 +58,8 @@ struct TiltRun {
   double predicted_reachable_mg = NAN;
   double achieved_all_mg = NAN;
   double achieved_reachable_mg = NAN;
+  double bound_reachable_mg = NAN;  // reachable.predicted_bound_mg: 90 % below it
+  bool asked_long_holds = false;    // the started event asked for reachable_hold_s holds
   Eigen::Vector2d tilt_plane_offset_mg = Eigen::Vector2d::Constant(NAN);
   // Its RMS length as the stored covariance predicts it (calib::predicted_tilt_error_mg).
   double tilt_error_predicted_mg = NAN;
@@ -107,6 +109,9 @@ TiltRun run_tilt_session(std::uint64_t seed) {
       if (p->event == "solution" && p->predicted_error_mg && p->reachable_predicted_error_mg &&
           p->reachable_tilt_deg == kTiltDeg && p->prior_dominated)
         run.progress_had_both = true;
+      if (p->event == "started" && p->message &&
+          p->message->find("hold each pose still for 10 s") != std::string::npos)
+        run.asked_long_holds = true;
       if (p->event == "solving" && run.holds > 0)
         run.ended_by_itself = true;
     } else if (auto* r = std::get_if<protocol::CalResult>(&*m)) {
@@ -127,6 +132,7 @@ TiltRun run_tilt_session(std::uint64_t seed) {
   run.achieved_all_mg = calib::achieved_rms_error_mg(solved, truth, reference);
   if (solved.reachable) {
     run.predicted_reachable_mg = solved.reachable->predicted_rms_error_mg;
+    run.bound_reachable_mg = solved.reachable->predicted_bound_mg;
     // The reachable cap in the truth's frame: the simulated carrier rests level, +Z up.
     run.achieved_reachable_mg = calib::achieved_rms_error_mg(
         solved, truth, calib::fibonacci_cap(2000, Eigen::Vector3d::UnitZ(), kTiltDeg), reference);
@@ -180,27 +186,29 @@ TEST(DaemonTiltLimitedCarrier, GuidedSessionEndsInFewPosesAndItsReachablePredict
       pd += (pd.empty() ? "" : " ") + name;
     std::printf(
         "seed %2llu: %zu poses (%zu distinct, max tilt %.1f deg)%s; reachable achieved %.3f mg "
-        "predicted %.3f mg%s; all directions achieved %.2f mg predicted %.2f mg; tilt-plane "
-        "offset %+.3f %+.3f mg (predicted RMS %.3f); prior_dominated: %s\n",
+        "predicted %.3f mg RMS%s, 90 %% bound %.3f mg%s; all directions achieved %.2f mg predicted "
+        "%.2f mg; tilt-plane offset %+.3f %+.3f mg (predicted RMS %.3f); prior_dominated: %s\n",
         static_cast<unsigned long long>(r.seed), r.holds, r.orientations, r.max_tilt_held_deg,
         r.ended_by_itself ? "" : " (not ended by itself)", r.achieved_reachable_mg,
-        r.predicted_reachable_mg, r.achieved_reachable_mg <= r.predicted_reachable_mg ? "" : " (!)",
+        r.predicted_reachable_mg, r.achieved_reachable_mg <= r.predicted_reachable_mg ? "" : " (>)",
+        r.bound_reachable_mg, r.achieved_reachable_mg <= r.bound_reachable_mg ? "" : " (!)",
         r.achieved_all_mg, r.predicted_all_mg, r.tilt_plane_offset_mg.x(),
         r.tilt_plane_offset_mg.y(), r.tilt_error_predicted_mg, pd.c_str());
   }
-  std::size_t covered = 0, within_2mg = 0, most_poses = 0;
+  std::size_t covered = 0, under_rms = 0, within_2mg = 0, most_poses = 0;
   double worst_offset_mg = 0.0;
   for (const TiltRun& r : runs) {
-    covered += r.achieved_reachable_mg <= r.predicted_reachable_mg ? 1 : 0;
+    covered += r.achieved_reachable_mg <= r.bound_reachable_mg ? 1 : 0;
+    under_rms += r.achieved_reachable_mg <= r.predicted_reachable_mg ? 1 : 0;
     const double offset = r.tilt_plane_offset_mg.cwiseAbs().maxCoeff();
     within_2mg += offset <= 2.0 ? 1 : 0;
     worst_offset_mg = std::max(worst_offset_mg, offset);
     most_poses = std::max(most_poses, r.holds);
   }
   std::printf(
-      "%zu seeds: at most %zu poses; achieved <= predicted (reachable) on %zu; tilt-plane "
-      "offsets within 2 mg on %zu (worst %.2f mg)\n",
-      runs.size(), most_poses, covered, within_2mg, worst_offset_mg);
+      "%zu seeds: at most %zu poses; reachable achieved <= predicted 90 %% bound on %zu (<= RMS "
+      "on %zu); tilt-plane offsets within 2 mg on %zu (worst %.2f mg)\n",
+      runs.size(), most_poses, covered, under_rms, within_2mg, worst_offset_mg);
   for (const TiltRun& r : runs) {
     SCOPED_TRACE(fmt::format("seed {}: {}", r.seed, r.reason));
     EXPECT_TRUE(r.accepted);
@@ -211,6 +219,10 @@ TEST(DaemonTiltLimitedCarrier, GuidedSessionEndsInFewPosesAndItsReachablePredict
     // The carrier never held a pose beyond its limit (the noise of a hold's mean aside).
     EXPECT_LT(r.max_tilt_held_deg, kTiltDeg + 0.5);
     EXPECT_TRUE(r.progress_had_both) << "no solution event with both predicted figures";
+    EXPECT_TRUE(r.asked_long_holds) << "the started event did not ask for 10-second holds";
+    // The bound is above the RMS: over a cap one or two combinations carry most of the error.
+    EXPECT_GT(r.bound_reachable_mg, r.predicted_reachable_mg);
+    EXPECT_LT(r.bound_reachable_mg, 2.0 * r.predicted_reachable_mg);
     // Small tilts cannot see the cross-axis terms: they stay at their priors, and the error
     // over all directions (where the carrier never points) is far above the reachable one.
     EXPECT_FALSE(r.prior_dominated.empty());
@@ -220,7 +232,8 @@ TEST(DaemonTiltLimitedCarrier, GuidedSessionEndsInFewPosesAndItsReachablePredict
     // ... and within three times the predicted RMS of the tilt reading's error at rest.
     EXPECT_LE(r.tilt_plane_offset_mg.norm(), 3.0 * r.tilt_error_predicted_mg);
   }
-  // The prediction is an RMS over the estimation noise: it covers most seeds, not every one.
+  // The 90 % bound covers at least 90 % of the seeds (the RMS, about 85 %: the error over a cap
+  // does not concentrate at it).
   EXPECT_GE(static_cast<double>(covered), 0.9 * static_cast<double>(runs.size()))
       << covered << " of " << runs.size() << " seeds covered";
 }

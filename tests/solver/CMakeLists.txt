@@ -1,6 +1,7 @@
 add_executable(test_solver
   test_corrector_functors.cpp
   test_cramer_rao.cpp
+  test_error_bound.cpp
   test_error_metric.cpp
   test_next_best.cpp
   test_pipeline.cpp

@@ -145,11 +145,14 @@ std::string format_calibration(const nlohmann::json& c) {
     const auto up = r->value("up", nlohmann::json::array({0.0, 0.0, 0.0}));
     out += fmt::format(
         "reachable:  up within {:.1f} deg of ({:+.3f} {:+.3f} {:+.3f}): predicted RMS error {} "
-        "over those directions (the figure above is over all)\n",
+        "over those directions{} (the figure above is over all)\n",
         r->value("tilt_deg", 0.0), up[0].get<double>(), up[1].get<double>(), up[2].get<double>(),
         r->contains("predicted_rms_error_mg")
             ? fmt::format("{:.3f} mg", r->value("predicted_rms_error_mg", 0.0))
-            : std::string("unbounded"));
+            : std::string("unbounded"),
+        r->contains("predicted_bound_mg") ? fmt::format(", below {:.3f} mg with 90 % probability",
+                                                        r->value("predicted_bound_mg", 0.0))
+                                          : std::string());
     // What the carrier needs is its tilt reading at rest: that part of the error is measured
     // even where the figure over all directions rests on the priors.
     try {

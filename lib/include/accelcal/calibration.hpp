@@ -112,6 +112,10 @@ struct ReachableDirections {
   double tilt_deg = 180.0;                        // up within this angle of `up`
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  // resting up, unit, sensor frame
   double predicted_rms_error_mg = std::numeric_limits<double>::quiet_NaN();
+  // The error over them that the prediction says is exceeded with probability 10 %
+  // (calib/error_bound.hpp): over a cap one or two unseen combinations carry most of the error,
+  // so one calibration's error does not concentrate at the RMS.
+  double predicted_bound_mg = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct Calibration {
