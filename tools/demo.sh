@@ -130,7 +130,9 @@ while True:
     for line in lines:
         m = json.loads(line)
         c, e = m.get("class"), m.get("event")
-        if c == "CAL_PROGRESS" and e in ("orientation", "revisit"):
+        if c == "CAL_PROGRESS" and e == "started" and m.get("message"):
+            print(f"  started: {m['message']}")
+        elif c == "CAL_PROGRESS" and e in ("orientation", "revisit"):
             poses += 1
             print(f"  pose {poses}: {m.get('message', '')}")
         elif c == "CAL_PROGRESS" and e == "solution":
@@ -149,7 +151,8 @@ PY
   echo
   echo "== The stored calibration against the simulator's truth: over all directions the error"
   echo "   is the priors' (the carrier never points there); lying level the reading is right"
-  "$accelctl" --socket "$sock" show --truth "$work/truth.json" | tail -1
+  "$accelctl" --socket "$sock" show --truth "$work/truth.json" | grep -E "^(reachable:|vs truth)" |
+    sed "s/^/  /"
   echo "== What the carrier needs, its tilt reading: the stored calibration's error when it"
   echo "   lies level (the offsets along the tilt plane), against the simulator's truth"
   python3 - "$work/truth.json" "$work/tilt/state/calibration.json" <<'PY'

@@ -42,6 +42,18 @@ std::vector<Eigen::Vector3d> fibonacci_cap(int n, const Eigen::Vector3d& centre,
   return points;
 }
 
+ReachableCap reachable_cap(const Eigen::Vector3d& up, double tilt_deg, int points) {
+  ReachableCap cap;
+  cap.directions = fibonacci_cap(std::max(points, kReachablePoints), up, tilt_deg);
+  const Eigen::Vector3d centre = up.normalized();
+  const double band_cos = std::cos(kGuidanceBand * tilt_deg * std::numbers::pi / 180.0);
+  for (const Eigen::Vector3d& u : cap.directions) {
+    if (u.dot(centre) <= band_cos)
+      cap.candidates.push_back(u);
+  }
+  return cap;
+}
+
 Eigen::MatrixXd error_weight_over(const ParamVector& theta, const std::vector<int>& free,
                                   const std::vector<Eigen::Vector3d>& directions) {
   const auto k = static_cast<Eigen::Index>(free.size());

@@ -26,6 +26,21 @@ std::vector<Eigen::Vector3d> fibonacci_sphere(int n);
 std::vector<Eigen::Vector3d> fibonacci_cap(int n, const Eigen::Vector3d& centre,
                                            double max_angle_deg);
 
+// A tilt-limited carrier: the directions it can point up (the cap within `tilt_deg` of `up`,
+// at least kReachablePoints of fibonacci_cap's, what the reachable error averages over) and the
+// ones guidance proposes, the cap's outer band from kGuidanceBand of the limit on. A pose
+// tilted by t tells about the offsets along the tilt plane through sin(t) and about the
+// horizontal scales through sin^2(t), so the rim is where a hold tells most; the greedy choice
+// over the whole cap asked for 7-10 degree poses first and took up to 9 poses on a 15-degree
+// carrier, from the band every session took 7 (docs/solver.md#tilt-limited-carriers).
+inline constexpr int kReachablePoints = 400;
+inline constexpr double kGuidanceBand = 0.85;
+struct ReachableCap {
+  std::vector<Eigen::Vector3d> directions;
+  std::vector<Eigen::Vector3d> candidates;
+};
+ReachableCap reachable_cap(const Eigen::Vector3d& up, double tilt_deg, int points);
+
 // E_u[A(u)^T A(u)] over the free parameters for u uniform over `directions` (the mean over the
 // points; error_weight is the closed form over the whole sphere): trace(Q C) is then the
 // predicted mean squared error (g^2) of the corrected acceleration over those directions.

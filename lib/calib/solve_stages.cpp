@@ -456,7 +456,7 @@ NextBestPose next_best_guidance(const std::vector<Orientation>& orientations,
                                 const std::vector<Hold>& holds, const Estimate& estimate,
                                 const Eigen::MatrixXd& covariance, const InputFrame& frame,
                                 const FitSpec& spec, const SolverOptions& o,
-                                const std::vector<Eigen::Vector3d>* reachable) {
+                                const ReachableCap* reachable) {
   std::vector<double> var[3];
   std::vector<double> samples;
   for (const auto& h : holds) {
@@ -471,8 +471,9 @@ NextBestPose next_best_guidance(const std::vector<Orientation>& orientations,
     noise(a, a) = std::max(median(var[a]) / n_next, kMinResidualSigma * kMinResidualSigma) *
                   estimate.scatter * estimate.scatter;
   if (reachable)
-    return next_best_orientation(estimate.theta, spec.free, covariance, noise, *reachable,
-                                 error_weight_over(estimate.theta, spec.free, *reachable));
+    return next_best_orientation(
+        estimate.theta, spec.free, covariance, noise, reachable->candidates,
+        error_weight_over(estimate.theta, spec.free, reachable->directions));
   return next_best_orientation(estimate.theta, spec.free, covariance, noise,
                                o.next_best_candidates);
 }

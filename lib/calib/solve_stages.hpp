@@ -153,12 +153,13 @@ void write_records(Calibration& cal, const std::vector<Hold>& holds, const Param
 
 // Next-best pose for the covariance at theta, the next hold's noise taken as the median hold's
 // per-sample variance over the median sample count (or options.next_best_samples), scaled to
-// normalised units and by the excess scatter. With `reachable` (a tilt-limited carrier's cap of
-// directions) the candidates are those directions and the error lowered is the one over them.
+// normalised units and by the excess scatter. With `reachable` (a tilt-limited carrier's cap,
+// reachable_cap) the candidates are its outer band and the error lowered is the one over the
+// cap.
 NextBestPose next_best_guidance(const std::vector<Orientation>& orientations,
                                 const std::vector<Hold>& holds, const Estimate& estimate,
                                 const Eigen::MatrixXd& covariance, const InputFrame& frame,
                                 const FitSpec& spec, const SolverOptions& options,
-                                const std::vector<Eigen::Vector3d>* reachable = nullptr);
+                                const ReachableCap* reachable = nullptr);
 
 }  // namespace accelcal::calib

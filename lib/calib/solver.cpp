@@ -16,10 +16,6 @@ namespace accelcal::calib {
 
 namespace {
 
-// Points of a tilt-limited carrier's cap the reachable error averages over (and, at least, the
-// guidance's candidates there).
-constexpr int kReachablePoints = 400;
-
 std::string utc_now_iso8601() {
   const std::time_t now = std::time(nullptr);
   std::tm tm{};
@@ -131,7 +127,7 @@ SolveResult solve(const std::vector<Orientation>& orientations, const SolverOpti
   result.accepted = result.reason.empty();
 
   // A tilt-limited carrier: the directions it can reach, and the predicted error over them.
-  std::optional<std::vector<Eigen::Vector3d>> cap;
+  std::optional<ReachableCap> cap;
   if (o.reachable_tilt_deg > 0.0 && o.reachable_tilt_deg < 180.0) {
     Eigen::Vector3d up = o.reachable_up;
     for (std::size_t i = 0; i < holds.size() && up.squaredNorm() == 0.0; ++i) {
@@ -139,9 +135,8 @@ SolveResult solve(const std::vector<Orientation>& orientations, const SolverOpti
         up = corrected(estimate.theta, holds[i].q, holds[i].dt);
     }
     if (up.squaredNorm() > 0.0) {
-      cap = fibonacci_cap(std::max(o.next_best_candidates, kReachablePoints), up,
-                          o.reachable_tilt_deg);
-      const Eigen::MatrixXd q = error_weight_over(estimate.theta, spec.free, *cap);
+      cap = reachable_cap(up, o.reachable_tilt_deg, o.next_best_candidates);
+      const Eigen::MatrixXd q = error_weight_over(estimate.theta, spec.free, cap->directions);
       ReachableDirections r;
       r.tilt_deg = o.reachable_tilt_deg;
       r.up = up.normalized();

@@ -131,12 +131,10 @@ NextBestPose stored_next_best(const Calibration& cal, const StoredUncertainty& s
                   scatter * scatter;
   if (cal.reachable && cal.reachable->up.squaredNorm() > 0.0) {
     // A tilt-limited carrier: the solver proposes only directions it can reach and lowers the
-    // error over them; the same cap (as many points as the solver's) and weight here.
-    constexpr int kReachablePoints = 400;
-    const auto cap = fibonacci_cap(std::max(candidates, kReachablePoints), cal.reachable->up,
-                                   cal.reachable->tilt_deg);
-    return next_best_orientation(s.theta, s.free, s.covariance, noise, cap,
-                                 error_weight_over(s.theta, s.free, cap));
+    // error over them; the same cap, candidates and weight here.
+    const ReachableCap cap = reachable_cap(cal.reachable->up, cal.reachable->tilt_deg, candidates);
+    return next_best_orientation(s.theta, s.free, s.covariance, noise, cap.candidates,
+                                 error_weight_over(s.theta, s.free, cap.directions));
   }
   return next_best_orientation(s.theta, s.free, s.covariance, noise, candidates);
 }

@@ -91,5 +91,25 @@ TEST(ReportTemperature, NoTemperatureTermsNoCurve) {
   EXPECT_FALSE(build_report_document(in).contains("temperature"));
 }
 
+// A tilt-limited carrier's figures reach the report: the RMS over the reachable directions and
+// its 90 % bound (a file from before the bound has none, and the report leaves it out).
+TEST(ReportReachable, StatesTheRmsAndTheBoundWhenTheCalibrationHasThem) {
+  ReportInputs in;
+  in.calibration = warm_calibration();
+  in.calibration_source = "tilt.json";
+  ReachableDirections r;
+  r.tilt_deg = 15.0;
+  r.predicted_rms_error_mg = 2.4;
+  r.predicted_bound_mg = 3.8;
+  in.calibration.reachable = r;
+  const auto doc = build_report_document(in);
+  ASSERT_TRUE(doc["calibration"].contains("reachable"));
+  EXPECT_DOUBLE_EQ(doc["calibration"]["reachable"]["predicted_rms_error_mg"].get<double>(), 2.4);
+  EXPECT_DOUBLE_EQ(doc["calibration"]["reachable"]["predicted_bound_mg"].get<double>(), 3.8);
+  in.calibration.reachable->predicted_bound_mg = std::nan("");
+  EXPECT_FALSE(
+      build_report_document(in)["calibration"]["reachable"].contains("predicted_bound_mg"));
+}
+
 }  // namespace
 }  // namespace accelcal::report

@@ -80,8 +80,8 @@ INSTANTIATE_TEST_SUITE_P(Models, StoredUncertaintyTest,
                                            Case{Model::kBiasScale, InputUnits::kG, 8},
                                            Case{Model::kPaper, InputUnits::kG, 5}));
 
-// A tilt-limited carrier (15 degrees): the stored next-best pose is a reachable one, and its
-// figures are over the reachable directions, as the solver's were.
+// A tilt-limited carrier (15 degrees): the stored next-best pose is a reachable one near the
+// limit, and its figures are over the reachable directions, as the solver's were.
 TEST(StoredUncertainty, ATiltLimitedCarriersNextBestIsReachableAsTheSolversWas) {
   std::mt19937_64 rng(11);
   const test::Truth truth = test::random_mpu6050(rng);
@@ -106,6 +106,10 @@ TEST(StoredUncertainty, ATiltLimitedCarriersNextBestIsReachableAsTheSolversWas) 
   const NextBestPose next = stored_next_best(cal, *s);
   const double cap_cos = std::cos(15.0 * std::numbers::pi / 180.0);
   EXPECT_GE(next.direction.dot(cal.reachable->up), cap_cos - 1e-9) << next.direction.transpose();
+  // ... in the cap's outer band, where a hold tells most (kGuidanceBand).
+  EXPECT_LE(next.direction.dot(cal.reachable->up),
+            std::cos(kGuidanceBand * 15.0 * std::numbers::pi / 180.0) + 1e-9)
+      << next.direction.transpose();
   EXPECT_GT(next.direction.dot(r.next_best_direction), 0.999)
       << next.direction.transpose() << " vs " << r.next_best_direction.transpose();
   const double reachable = cal.reachable->predicted_rms_error_mg;

@@ -447,6 +447,12 @@ def section_summary(doc):
         out.append(card(f'predicted error within {reach["tilt_deg"]:.0f}° of rest',
                         fmt(reach.get("predicted_rms_error_mg")), "mg rms",
                         "reachable_predicted_mg"))
+        if reach.get("predicted_bound_mg") is not None:
+            # Over a small cap one unseen combination carries most of the error: one
+            # calibration's error exceeds the RMS about one time in seven, this one in ten.
+            out.append(card(f'90 % bound within {reach["tilt_deg"]:.0f}° of rest',
+                            fmt(reach.get("predicted_bound_mg")), "mg",
+                            "reachable_bound_mg"))
     out.append(card("predicted error, all directions", fmt(q.get("predicted_rms_error_mg")),
                     "mg rms", "predicted_rms_error_mg"))
     out.append(card("residual |a| − g", fmt(q.get("residual_rms_mg")), "mg rms",
