@@ -152,6 +152,22 @@ TiltRun run_tilt_session(std::uint64_t seed) {
     run.shown = run_program({ACCELCTL_PATH, "--socket", daemon.socket_path().string(), "show"},
                             RunOptions{.stdin_file = {}, .merge_stderr = true, .timeout = 10s})
                     .out;
+    // With the truth, accelctl show states the achieved error over the reachable directions
+    // too (its cap around the stored resting up, within milliradians of the true one).
+    const std::string against =
+        run_program({ACCELCTL_PATH, "--socket", daemon.socket_path().string(), "show", "--truth",
+                     (dir.path() / "truth.json").string()},
+                    RunOptions{.stdin_file = {}, .merge_stderr = true, .timeout = 10s})
+            .out;
+    const std::string reachable_line = "achieved RMS error ";
+    const auto at = against.find(" mg over the reachable directions (predicted ");
+    EXPECT_NE(at, std::string::npos) << against;
+    if (at != std::string::npos) {
+      const auto from = against.rfind(reachable_line, at) + reachable_line.size();
+      const double shown_mg = std::stod(against.substr(from, at - from));
+      EXPECT_NEAR(shown_mg, run.achieved_reachable_mg, 0.05 * run.achieved_reachable_mg + 0.01)
+          << against;
+    }
     if (stored.reachable) {
       // accelctl show states the reachable figure beside the one over all directions, and
       // names what rests on the prior.
