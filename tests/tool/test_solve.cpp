@@ -1,10 +1,14 @@
 // Recovery of known truths: `accelcal simulate` writes a session and its true calibration,
 // `accelcal solve` must find that calibration within (a small multiple of) its own predicted
 // error.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "accelcal/gravity.hpp"
 #include "calib/error_metric.hpp"
+#include "calib/next_best.hpp"
 #include "io/calibration_file.hpp"
 #include "io/calibration_json.hpp"
 #include "run_tool.hpp"
@@ -231,6 +235,39 @@ TEST(ToolSolve, SummaryOnStderrNamesThePriorAndTheNextPose) {
   EXPECT_NE(r.err.find("next best orientation"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("predicted error"), std::string::npos) << r.err;
   EXPECT_FALSE(io::parse_calibration(r.out, "stdout").prior_dominated.empty());
+}
+
+// A carrier that tilts at most 15 degrees (simulate --max-tilt: rest first, every other pose at
+// the limit): solve --reachable-tilt states the reachable figures and their 90 % bound, and the
+// achieved error over the reachable directions stays below the bound.
+TEST(ToolSolve, ReachableTiltStatesTheReachableErrorAndItsBound) {
+  Scratch s;
+  const Recovery r =
+      simulate_and_solve(s, {"--seed", "4", "--poses", "7", "--hold", "10", "--max-tilt", "15"},
+                         {"--reachable-tilt", "15", "--truth", (s / "truth.json").string()});
+  ASSERT_TRUE(r.cal.reachable.has_value());
+  EXPECT_EQ(r.cal.reachable->tilt_deg, 15.0);
+  EXPECT_GT(r.cal.reachable->up.z(), 0.999);  // the first hold: lying level
+  EXPECT_GE(r.cal.orientations.size(), 6u);  // of 8 poses: random azimuths may merge
+  for (const OrientationRecord& o : r.cal.orientations) {
+    // The true up of each hold (the raw mean is degrees off: offsets and scales).
+    const Eigen::Vector3d up = r.truth.apply(o.mean, NAN).normalized();
+    EXPECT_GT(up.z(), std::cos(15.05 * M_PI / 180.0)) << up.transpose();
+  }
+  const double rms = r.cal.reachable->predicted_rms_error_mg;
+  const double bound = r.cal.reachable->predicted_bound_mg;
+  EXPECT_GT(bound, 1.3 * rms);
+  EXPECT_LT(rms, 0.2 * r.predicted_mg);  // over all directions the priors' share is large
+  const double achieved = calib::achieved_rms_error_mg(
+      r.cal, r.truth, calib::fibonacci_cap(2000, Eigen::Vector3d::UnitZ(), 15.0), NAN);
+  EXPECT_LT(achieved, bound);
+  const ToolRun again = s.run({"solve", (s / "session.csv").string(), "--reachable-tilt", "15",
+                               "--truth", (s / "truth.json").string()});
+  EXPECT_NE(again.err.find(fmt::format("90 % below {:.3f} mg", bound)), std::string::npos)
+      << again.err;
+  EXPECT_NE(again.err.find("achieved error over the reachable directions"), std::string::npos)
+      << again.err;
+  EXPECT_EQ(s.run({"simulate", "--max-tilt", "90"}).exit_code, 2);
 }
 
 TEST(ToolSolve, ReadsStandardInputAndWritesAFileAtomically) {

@@ -53,7 +53,8 @@ struct SimulateArgs {
   double temp_ramp_s = 600.0;   // ramp duration
   std::string tempco = "none";  // "datasheet": temperature coefficients drawn within it
   double dt_jitter_s = 0.0;
-  std::string output;  // empty: stdout
+  double max_tilt_deg = 0.0;  // a tilt-limited carrier (0: none), resting lying level
+  std::string output;         // empty: stdout
 };
 
 // "x y z [hold_s]" per line, '#' comments: the caller's own poses.
@@ -128,6 +129,8 @@ void check_ranges(const SimulateArgs& a) {
     bad("--range", "expected 2, 4, 8 or 16");
   if (a.tempco != "none" && a.tempco != "datasheet")
     bad("--tempco", "expected none or datasheet");
+  if (!(a.max_tilt_deg >= 0.0 && a.max_tilt_deg < 90.0))
+    bad("--max-tilt", "expected 0 (none) or an angle below 90 degrees");
 }
 
 sim::TemperatureProfile temperature_profile(const SimulateArgs& a) {
@@ -161,6 +164,14 @@ int run_simulate(const SimulateArgs& a) {
   const InputUnits units = parse_units(a.units);
   sim::OperatorScript script;
   script.poses = make_poses(a);
+  if (a.max_tilt_deg > 0.0) {
+    // A carrier that tilts at most this far from lying level: it starts at rest (the solver's
+    // --reachable-tilt takes the first hold as the resting up), and a pose beyond the limit is
+    // held at the nearest reachable one.
+    script.max_tilt_deg = a.max_tilt_deg;
+    script.poses.insert(script.poses.begin(),
+                        sim::Pose{Eigen::Vector3d::UnitZ(), a.hold_s, a.turn_s});
+  }
   double total_s = 0.0;
   for (const sim::Pose& pose : script.poses)
     total_s += pose.hold_s + pose.turn_s;
@@ -232,6 +243,9 @@ const bool registered = register_command({
                      "'x y z [hold_s]' lines");
       sub.add_option("--hold", a->hold_s, "seconds held still per pose (default 3)");
       sub.add_option("--turn", a->turn_s, "seconds of each turn (default 1.5)");
+      sub.add_option("--max-tilt", a->max_tilt_deg,
+                     "a carrier that tilts at most this many degrees from lying level: it starts "
+                     "lying level, a pose beyond is held at the limit (default 0: none)");
       sub.add_option("--rate", a->rate_hz, "sample rate, Hz (default 100)");
       sub.add_option("--noise-mg", a->noise_mg, "white noise per sample and axis, mg (3.5)");
       sub.add_option("--units", a->units, "g (default), mps2, counts or raw (offset-binary)");

@@ -174,9 +174,10 @@ void print_summary(const calib::SolveResult& r, double gravity,
   if (cal.reachable) {
     std::cerr << fmt::format(
         "reachable: up within {:.1f} deg of {}: predicted error {:.3f} mg rms over those "
-        "directions ({:.3f} mg over all)\n",
+        "directions, 90 % below {:.3f} mg ({:.3f} mg over all)\n",
         cal.reachable->tilt_deg, format_direction(cal.reachable->up),
-        cal.reachable->predicted_rms_error_mg, q.predicted_rms_error_mg);
+        cal.reachable->predicted_rms_error_mg, cal.reachable->predicted_bound_mg,
+        q.predicted_rms_error_mg);
   }
   if (cal.model_selection) {
     std::cerr << fmt::format("model selection: {} terms kept ({}): {}\n",
@@ -306,11 +307,12 @@ int run_solve(const SolveArgs& a) {
     if (cal.reachable) {
       // The reachable cap in the truth's frame: the up directions the carrier's truth points.
       std::cerr << fmt::format(
-          "achieved error over the reachable directions: {:.3f} mg rms (predicted {:.3f} mg)\n",
+          "achieved error over the reachable directions: {:.3f} mg rms (predicted {:.3f} mg, 90 % "
+          "below {:.3f} mg)\n",
           calib::achieved_rms_error_mg(
               cal, truth, calib::fibonacci_cap(2000, cal.reachable->up, cal.reachable->tilt_deg),
               reference),
-          cal.reachable->predicted_rms_error_mg);
+          cal.reachable->predicted_rms_error_mg, cal.reachable->predicted_bound_mg);
     }
     for (double temp : a.at_temps) {
       std::cerr << fmt::format("achieved error at {:.1f} C: {:.3f} mg (predicted {:.3f} mg)\n",
