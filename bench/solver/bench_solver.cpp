@@ -2,9 +2,13 @@
 // 2 ms), the models side by side, and the Corrector's throughput.
 #include <benchmark/benchmark.h>
 
+#include <Eigen/Core>
+#include <cmath>
+#include <numbers>
 #include <random>
 
 #include "calib/corrector.hpp"
+#include "calib/error_bound.hpp"
 #include "calib/solver.hpp"
 #include "sim_holds.hpp"
 
@@ -56,6 +60,49 @@ BENCHMARK(BM_SolveAutoNoSelection)->Arg(12)->Arg(50)->Arg(200)->Unit(benchmark::
 BENCHMARK(BM_SolveAutoNoNextBest)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SolveFull)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SolveBiasScale)->Arg(50)->Unit(benchmark::kMicrosecond);
+
+// A carrier that tilts at most 15 degrees: a rest hold and N - 1 at 14.5 degrees around it, the
+// session's running solve (the reachable cap of 400 points, its error weight, the 90 % bound and
+// guidance over the cap's outer band).
+void BM_SolveTiltLimited(benchmark::State& state) {
+  std::mt19937_64 rng(7);
+  const test::Truth t = test::random_mpu6050(rng);
+  std::vector<Orientation> holds{test::make_hold(t, Eigen::Vector3d::UnitZ(), {}, rng)};
+  const double tilt = 14.5 * std::numbers::pi / 180.0;
+  for (int i = 1; i < state.range(0); ++i) {
+    const double azimuth = 2.0 * std::numbers::pi * i / static_cast<double>(state.range(0) - 1);
+    holds.push_back(
+        test::make_hold(t,
+                        Eigen::Vector3d(std::sin(tilt) * std::cos(azimuth),
+                                        std::sin(tilt) * std::sin(azimuth), std::cos(tilt)),
+                        {}, rng));
+  }
+  SolverOptions o;
+  o.reachable_tilt_deg = 15.0;
+  for (auto _ : state) {
+    SolveResult r = solve(holds, o);
+    benchmark::DoNotOptimize(r);
+    if (!r.calibration.reachable)
+      state.SkipWithError(r.reason.c_str());
+  }
+}
+BENCHMARK(BM_SolveTiltLimited)->Arg(7)->Unit(benchmark::kMicrosecond);
+
+// The bound alone, for 12 parameters (two symmetric eigen-decompositions).
+void BM_ErrorBound90(benchmark::State& state) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Eigen::MatrixXd a(12, 12), b(12, 12);
+  for (int i = 0; i < 12; ++i)
+    for (int j = 0; j < 12; ++j) {
+      a(i, j) = normal(rng);
+      b(i, j) = normal(rng);
+    }
+  const Eigen::MatrixXd c = a * a.transpose(), q = b.transpose() * b;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(error_bound_90(q, c));
+}
+BENCHMARK(BM_ErrorBound90)->Unit(benchmark::kMicrosecond);
 
 void BM_CorrectorInterleaved(benchmark::State& state) {
   Calibration c;
