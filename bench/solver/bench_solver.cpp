@@ -68,14 +68,9 @@ void BM_SolveTiltLimited(benchmark::State& state) {
   std::mt19937_64 rng(7);
   const test::Truth t = test::random_mpu6050(rng);
   std::vector<Orientation> holds{test::make_hold(t, Eigen::Vector3d::UnitZ(), {}, rng)};
-  const double tilt = 14.5 * std::numbers::pi / 180.0;
   for (int i = 1; i < state.range(0); ++i) {
     const double azimuth = 2.0 * std::numbers::pi * i / static_cast<double>(state.range(0) - 1);
-    holds.push_back(
-        test::make_hold(t,
-                        Eigen::Vector3d(std::sin(tilt) * std::cos(azimuth),
-                                        std::sin(tilt) * std::sin(azimuth), std::cos(tilt)),
-                        {}, rng));
+    holds.push_back(test::make_hold(t, test::tilted_up(14.5, azimuth), {}, rng));
   }
   SolverOptions o;
   o.reachable_tilt_deg = 15.0;

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <cmath>
+#include <numbers>
 #include <random>
 #include <vector>
 
@@ -24,6 +26,13 @@ struct Truth {
     return inv * u + b;
   }
 };
+
+// +Z tilted by `tilt_deg` toward the azimuth `azimuth_rad` (from +X toward +Y): a pose of a
+// carrier resting level that tilts that far.
+inline Eigen::Vector3d tilted_up(double tilt_deg, double azimuth_rad) {
+  const double t = tilt_deg * std::numbers::pi / 180.0;
+  return {std::sin(t) * std::cos(azimuth_rad), std::sin(t) * std::sin(azimuth_rad), std::cos(t)};
+}
 
 inline Eigen::Vector3d random_direction(std::mt19937_64& rng) {
   std::normal_distribution<double> g(0.0, 1.0);

@@ -91,12 +91,7 @@ TEST(ErrorBound, TheReachableBoundCoversNineTenthsOfTiltLimitedCalibrations) {
     holds.push_back(test::make_hold(truth, rest, {}, rng));
     for (int i = 0; i < 7; ++i) {
       const double azimuth = 2.0 * std::numbers::pi * (i + 0.3 * (trial % 3)) / 7.0;
-      const double tilt = 14.5 * std::numbers::pi / 180.0;
-      holds.push_back(
-          test::make_hold(truth,
-                          Eigen::Vector3d(std::sin(tilt) * std::cos(azimuth),
-                                          std::sin(tilt) * std::sin(azimuth), std::cos(tilt)),
-                          {}, rng));
+      holds.push_back(test::make_hold(truth, test::tilted_up(14.5, azimuth), {}, rng));
     }
     SolverOptions o;
     o.reachable_tilt_deg = 15.0;

@@ -136,10 +136,7 @@ TEST(StoredUncertainty, ATiltLimitedCarriersTiltErrorAtRestIsPredicted) {
     holds.push_back(test::make_hold(truth, rest, {}, rng));
     for (int i = 0; i < 5; ++i) {
       const double azimuth = 2.0 * std::numbers::pi * (i + 0.3 * (trial % 3)) / 5.0;
-      const double tilt = 14.0 * std::numbers::pi / 180.0;
-      const Eigen::Vector3d up(std::sin(tilt) * std::cos(azimuth),
-                               std::sin(tilt) * std::sin(azimuth), std::cos(tilt));
-      holds.push_back(test::make_hold(truth, up, {}, rng));
+      holds.push_back(test::make_hold(truth, test::tilted_up(14.0, azimuth), {}, rng));
     }
     SolverOptions o;
     o.reachable_tilt_deg = 15.0;
