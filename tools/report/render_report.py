@@ -449,7 +449,8 @@ def section_summary(doc):
                         "reachable_predicted_mg"))
         if reach.get("predicted_bound_mg") is not None:
             # Over a small cap one unseen combination carries most of the error: one
-            # calibration's error exceeds the RMS about one time in seven, this one in ten.
+            # calibration's error exceeds the RMS far more often than one time in ten, this
+            # bound one time in ten.
             out.append(card(f'90 % bound within {reach["tilt_deg"]:.0f}° of rest',
                             fmt(reach.get("predicted_bound_mg")), "mg",
                             "reachable_bound_mg"))
