@@ -188,14 +188,14 @@ void Session::push(const Sample& sample, const GyroReading* gyro) {
     return;
   }
   // Hold progress, at most every kHoldReportInterval_s, and once when the sensor moves again.
-  // Progress against the hold asked for (longer on a tilt-limited carrier), not the detector's
-  // minimum: a hold counts from still_s, but the operator is asked to hold on.
   const calib::HoldProgress hold = detector_->progress();
   if (hold.still != was_still_) {
     was_still_ = hold.still;
     update_indicator();
   }
   const bool due = sample.t_s - last_hold_report_t_s_ >= kHoldReportInterval_s;
+  // Against the hold asked for (longer on a tilt-limited carrier), not the detector's minimum:
+  // a hold counts from still_s, but the operator is asked to hold on.
   const double fraction = hold.still ? std::min(1.0, hold.kept_s / asked_hold_s(config_)) : 0.0;
   if (due && (hold.still || last_hold_fraction_ > 0.0) && fraction != last_hold_fraction_) {
     last_hold_report_t_s_ = sample.t_s;

@@ -3,8 +3,6 @@
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
-#include <cmath>
-#include <numbers>
 #include <random>
 
 #include "calib/corrector.hpp"
@@ -67,11 +65,8 @@ BENCHMARK(BM_SolveBiasScale)->Arg(50)->Unit(benchmark::kMicrosecond);
 void BM_SolveTiltLimited(benchmark::State& state) {
   std::mt19937_64 rng(7);
   const test::Truth t = test::random_mpu6050(rng);
-  std::vector<Orientation> holds{test::make_hold(t, Eigen::Vector3d::UnitZ(), {}, rng)};
-  for (int i = 1; i < state.range(0); ++i) {
-    const double azimuth = 2.0 * std::numbers::pi * i / static_cast<double>(state.range(0) - 1);
-    holds.push_back(test::make_hold(t, test::tilted_up(14.5, azimuth), {}, rng));
-  }
+  const auto holds =
+      test::rest_and_tilted_holds(t, static_cast<int>(state.range(0)) - 1, 14.5, 0.0, rng);
   SolverOptions o;
   o.reachable_tilt_deg = 15.0;
   for (auto _ : state) {

@@ -29,4 +29,14 @@ double achieved_rms_error_mg(const Calibration& solved, const Calibration& truth
   return 1000.0 * std::sqrt(sum_sq / static_cast<double>(directions.size())) / truth.gravity_mps2;
 }
 
+double achieved_reachable_rms_error_mg(const Calibration& solved, const Calibration& truth,
+                                       double temp_c) {
+  if (!solved.reachable)
+    return std::numeric_limits<double>::quiet_NaN();
+  return achieved_rms_error_mg(
+      solved, truth,
+      fibonacci_cap(kErrorMetricDirections, solved.reachable->up, solved.reachable->tilt_deg),
+      temp_c);
+}
+
 }  // namespace accelcal::calib

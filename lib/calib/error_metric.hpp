@@ -36,5 +36,10 @@ double achieved_rms_error_mg(const Calibration& solved, const Calibration& truth
 // fibonacci_cap of a tilt-limited carrier's reachable directions).
 double achieved_rms_error_mg(const Calibration& solved, const Calibration& truth,
                              const std::vector<Eigen::Vector3d>& directions, double temp_c);
+// The same over a tilt-limited calibration's reachable cap: kErrorMetricDirections fibonacci_cap
+// points within solved.reachable's tilt of its resting up, taken as the truth's (they differ by
+// the calibration's error, milliradians). NaN when `solved` has no `reachable`.
+double achieved_reachable_rms_error_mg(const Calibration& solved, const Calibration& truth,
+                                       double temp_c);
 
 }  // namespace accelcal::calib

@@ -90,6 +90,17 @@ inline Orientation make_hold(const Truth& t, const Eigen::Vector3d& u, const Hol
   return o;
 }
 
+// A tilt-limited carrier's session: a hold lying level (+Z up), then `tilted` holds tilted by
+// `tilt_deg` at evenly spaced azimuths, turned by `phase` of a step.
+inline std::vector<Orientation> rest_and_tilted_holds(const Truth& t, int tilted, double tilt_deg,
+                                                      double phase, std::mt19937_64& rng) {
+  std::vector<Orientation> holds{make_hold(t, Eigen::Vector3d::UnitZ(), {}, rng)};
+  for (int i = 0; i < tilted; ++i)
+    holds.push_back(
+        make_hold(t, tilted_up(tilt_deg, 2.0 * std::numbers::pi * (i + phase) / tilted), {}, rng));
+  return holds;
+}
+
 // Fisher information of the weighted norm residuals at the truth (free parameters of `model`),
 // plus the prior's information when `prior` is given.
 inline Eigen::MatrixXd fisher_information(const Truth& t, const std::vector<Eigen::Vector3d>& dirs,
@@ -115,13 +126,19 @@ inline Eigen::MatrixXd fisher_information(const Truth& t, const std::vector<Eige
   return f;
 }
 
+// The truth as the calibration (g input units) that corrects it exactly, for error_metric.hpp.
+inline Calibration as_calibration(const Truth& t, double gravity_mps2) {
+  Calibration truth = Calibration::nominal(InputUnits::kG, gravity_mps2);
+  truth.matrix = gravity_mps2 * t.n;
+  truth.bias = t.b;
+  return truth;
+}
+
 // Mean squared error (g^2) over the sphere of a calibration (M in m/s^2 per g-unit, b in g):
 // the square of calib::achieved_rms_error_mg, the measure the solver's prediction also uses.
 inline double sphere_mse(const Truth& t, const Eigen::Matrix3d& m, const Eigen::Vector3d& b,
                          double gravity_mps2) {
-  Calibration truth = Calibration::nominal(InputUnits::kG, gravity_mps2);
-  truth.matrix = gravity_mps2 * t.n;
-  truth.bias = t.b;
+  const Calibration truth = as_calibration(t, gravity_mps2);
   Calibration solved = truth;
   solved.matrix = m;
   solved.bias = b;

@@ -16,6 +16,7 @@
 
 #include "accelcal/error.hpp"
 #include "calib/error_bound.hpp"
+#include "calib/error_metric.hpp"
 #include "calib/next_best.hpp"
 #include "calib/solver.hpp"
 #include "sim_holds.hpp"
@@ -81,18 +82,13 @@ TEST(ErrorBound, ZeroWithoutErrorAndRefusesMismatchedSizes) {
 // often than the 10 % a bound allows would be (the error over a cap does not concentrate).
 TEST(ErrorBound, TheReachableBoundCoversNineTenthsOfTiltLimitedCalibrations) {
   std::mt19937_64 rng(23);
-  const Eigen::Vector3d rest = Eigen::Vector3d::UnitZ();
-  const std::vector<Eigen::Vector3d> cap = fibonacci_cap(2000, rest, 15.0);
+  const std::vector<Eigen::Vector3d> cap = fibonacci_cap(2000, Eigen::Vector3d::UnitZ(), 15.0);
   constexpr int kTrials = 200;
   int under_bound = 0, under_rms = 0;
   for (int trial = 0; trial < kTrials; ++trial) {
     const test::Truth truth = test::random_mpu6050(rng);
-    std::vector<Orientation> holds;
-    holds.push_back(test::make_hold(truth, rest, {}, rng));
-    for (int i = 0; i < 7; ++i) {
-      const double azimuth = 2.0 * std::numbers::pi * (i + 0.3 * (trial % 3)) / 7.0;
-      holds.push_back(test::make_hold(truth, test::tilted_up(14.5, azimuth), {}, rng));
-    }
+    const std::vector<Orientation> holds =
+        test::rest_and_tilted_holds(truth, 7, 14.5, 0.3 * (trial % 3), rng);
     SolverOptions o;
     o.reachable_tilt_deg = 15.0;
     const SolveResult r = solve(holds, o);
@@ -101,12 +97,8 @@ TEST(ErrorBound, TheReachableBoundCoversNineTenthsOfTiltLimitedCalibrations) {
     const double rms_mg = cal.reachable->predicted_rms_error_mg;
     const double bound_mg = cal.reachable->predicted_bound_mg;
     ASSERT_GT(bound_mg, rms_mg);
-    double sq = 0.0;
-    for (const Eigen::Vector3d& u : cap) {
-      const Eigen::Vector3d e = cal.matrix * (truth.reading(u) - cal.bias) / cal.gravity_mps2 - u;
-      sq += e.squaredNorm();
-    }
-    const double achieved_mg = 1000.0 * std::sqrt(sq / static_cast<double>(cap.size()));
+    const double achieved_mg = achieved_rms_error_mg(
+        cal, test::as_calibration(truth, cal.gravity_mps2), cap, std::nan(""));
     under_bound += achieved_mg <= bound_mg ? 1 : 0;
     under_rms += achieved_mg <= rms_mg ? 1 : 0;
   }

@@ -132,12 +132,8 @@ TEST(StoredUncertainty, ATiltLimitedCarriersTiltErrorAtRestIsPredicted) {
   double achieved_sq = 0.0, predicted_sq = 0.0;
   for (int trial = 0; trial < kTrials; ++trial) {
     const test::Truth truth = test::random_mpu6050(rng);
-    std::vector<Orientation> holds;
-    holds.push_back(test::make_hold(truth, rest, {}, rng));
-    for (int i = 0; i < 5; ++i) {
-      const double azimuth = 2.0 * std::numbers::pi * (i + 0.3 * (trial % 3)) / 5.0;
-      holds.push_back(test::make_hold(truth, test::tilted_up(14.0, azimuth), {}, rng));
-    }
+    const std::vector<Orientation> holds =
+        test::rest_and_tilted_holds(truth, 5, 14.0, 0.3 * (trial % 3), rng);
     SolverOptions o;
     o.reachable_tilt_deg = 15.0;
     const SolveResult r = solve(holds, o);

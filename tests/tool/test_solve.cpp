@@ -248,7 +248,7 @@ TEST(ToolSolve, ReachableTiltStatesTheReachableErrorAndItsBound) {
   ASSERT_TRUE(r.cal.reachable.has_value());
   EXPECT_EQ(r.cal.reachable->tilt_deg, 15.0);
   EXPECT_GT(r.cal.reachable->up.z(), 0.999);  // the first hold: lying level
-  EXPECT_GE(r.cal.orientations.size(), 6u);  // of 8 poses: random azimuths may merge
+  EXPECT_GE(r.cal.orientations.size(), 6u);   // of 8 poses: random azimuths may merge
   for (const OrientationRecord& o : r.cal.orientations) {
     // The true up of each hold (the raw mean is degrees off: offsets and scales).
     const Eigen::Vector3d up = r.truth.apply(o.mean, NAN).normalized();

@@ -9,7 +9,6 @@
 #include "accelcal/gravity.hpp"
 #include "calib/error_metric.hpp"
 #include "calib/gyro_calibration.hpp"
-#include "calib/next_best.hpp"
 #include "calib/solver.hpp"
 #include "cmd_pipeline.hpp"
 #include "command.hpp"
@@ -305,13 +304,10 @@ int run_solve(const SolveArgs& a) {
         cal.quality.predicted_rms_error_mg,
         cal.temperature ? fmt::format(" at {:.1f} C", reference) : "");
     if (cal.reachable) {
-      // The reachable cap in the truth's frame: the up directions the carrier's truth points.
       std::cerr << fmt::format(
           "achieved error over the reachable directions: {:.3f} mg rms (predicted {:.3f} mg, 90 % "
           "below {:.3f} mg)\n",
-          calib::achieved_rms_error_mg(
-              cal, truth, calib::fibonacci_cap(2000, cal.reachable->up, cal.reachable->tilt_deg),
-              reference),
+          calib::achieved_reachable_rms_error_mg(cal, truth, reference),
           cal.reachable->predicted_rms_error_mg, cal.reachable->predicted_bound_mg);
     }
     for (double temp : a.at_temps) {

@@ -14,7 +14,6 @@
 
 #include "accelcal/error.hpp"
 #include "calib/error_metric.hpp"
-#include "calib/next_best.hpp"
 #include "format.hpp"
 #include "io/calibration_file.hpp"
 #include "io/calibration_json.hpp"
@@ -330,14 +329,11 @@ int cmd_show(const Common& c, const std::string& truth_file, std::optional<doubl
           calib::achieved_rms_error_mg(stored, truth), stored.quality.predicted_rms_error_mg,
           calib::achieved_rms_error_mg(uncorrected, truth));
       if (const auto& r = stored.reachable; r && std::isfinite(r->predicted_rms_error_mg)) {
-        // A tilt-limited carrier: the cap around the stored resting up, taken as the true one
-        // (they differ by the calibration's error, milliradians).
-        const auto cap = calib::fibonacci_cap(calib::kErrorMetricDirections, r->up, r->tilt_deg);
         std::cout << fmt::format(
             "vs truth:   achieved RMS error {:.3f} mg over the reachable directions (predicted "
             "{:.3f} mg{})\n",
-            calib::achieved_rms_error_mg(stored, truth, cap,
-                                         std::numeric_limits<double>::quiet_NaN()),
+            calib::achieved_reachable_rms_error_mg(stored, truth,
+                                                   std::numeric_limits<double>::quiet_NaN()),
             r->predicted_rms_error_mg,
             std::isfinite(r->predicted_bound_mg)
                 ? fmt::format(", 90 % below {:.3f} mg", r->predicted_bound_mg)
